@@ -1,0 +1,5 @@
+"""Command groups of the ``sortie`` CLI. Each module exposes ``register(subparsers)``."""
+
+from sortie.commands import simulate
+
+MODULES = [simulate]
