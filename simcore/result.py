@@ -1,0 +1,60 @@
+"""The mission result (INTERFACE.md ``MissionResult``): what a Monte Carlo batch answers."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class _Out(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class FlightTimeStats(_Out):
+    """Flight-time quantiles [min]; censored runs count at the maximum duration."""
+
+    min: float
+    p05: float
+    p25: float
+    median: float
+    mean: float
+    p75: float
+    p95: float
+    max: float
+
+
+class Success(_Out):
+    required_duration_min: float
+    probability: float = Field(description="P(flight time ≥ required duration)")
+    ci95: tuple[float, float] = Field(description="Wilson score interval, 95 %")
+
+
+class Survival(_Out):
+    """S(t) = P(flight time ≥ t) on a 0.1-min grid with a pointwise 95 % Wilson band."""
+
+    t_min: list[float]
+    probability: list[float]
+    ci95_low: list[float]
+    ci95_high: list[float]
+    band: str = "wilson"
+
+
+class Histogram(_Out):
+    """Flight-time distribution in 1-min bins (probability per bin; censored runs in the last bin)."""
+
+    bin_edges_min: list[float]
+    probability: list[float]
+
+
+class MissionResult(_Out):
+    runs: int
+    censored: int = Field(description="runs still flying at mission.max_duration_h")
+    flight_time_min: FlightTimeStats
+    success: Success
+    survival: Survival
+    histogram: Histogram
+    request: dict
+    request_hash: str
+    model_version: str
+    engine: str = "fast"
+    warnings: list[str] = []
+    timings_s: dict[str, float] = {}
