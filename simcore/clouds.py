@@ -1,0 +1,315 @@
+"""Stochastic clouds: a semi-Markov clear/cloudy process and its irradiance modifiers.
+
+MODEL.md §4.2. The process lives on a grid of step Δt (10 min by default): sample k is the state
+at time kΔt after the start of the mission window, and a state held for m samples lasts mΔt.
+Every random number is an input (uniforms on [0, 1)), so that the
+caller owns the random streams and a run's clouds depend only on its own stream (§7).
+
+Pipeline for a batch of runs, each function vectorised across runs::
+
+    cloud_states → episode_opacity → smoothed_opacity → cloud_modifiers     (= cloud_profile)
+    interpolate_modifiers: from the grid to the simulation times
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from simcore.request import Clouds
+
+CLOUDY: int = 0
+CLEAR: int = 1
+#: Lower bound and range of the opacity of a partial (not fully opaque) cloud, O = 0.2 + 0.6 ξ₂.
+PARTIAL_OPACITY_MIN = 0.2
+PARTIAL_OPACITY_RANGE = 0.6
+#: Samples added after the mission window so that interpolation never runs off the grid.
+GRID_MARGIN_SAMPLES = 2
+#: Tolerance on t_min/Δt, so that a whole number of steps is not rounded up by float error [-].
+_DWELL_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class CloudParams:
+    """Parameters of the cloud process (MODEL.md §4.2).
+
+    Attributes
+    ----------
+    mean_cloudy_h, mean_clear_h : float
+        t₀ and t₁, the mean durations of the cloudy and clear states [h].
+    min_dwell_min : float
+        t_min, no transition before a state has lasted this long [min].
+    p_opaque : float
+        p_op, probability that a cloudy episode is fully opaque [-].
+    ramp_min : float
+        t_ramp, time scale of the cloud-edge smoothing [min].
+    step_min : float
+        Δt of the cloud grid [min].
+    k_dni_min, k_dhi_max : float
+        DNI and DHI modifiers under a fully opaque cloud [-].
+
+    Raises
+    ------
+    ValueError
+        If t_i < t_min + Δt (a transition probability above 1) or t_ramp < Δt.
+    """
+
+    mean_cloudy_h: float
+    mean_clear_h: float
+    min_dwell_min: float
+    p_opaque: float
+    ramp_min: float
+    step_min: float
+    k_dni_min: float
+    k_dhi_max: float
+
+    def __post_init__(self) -> None:
+        floor_min = self.min_dwell_min + self.step_min
+        for name in ("mean_cloudy_h", "mean_clear_h"):
+            if 60.0 * getattr(self, name) < floor_min - 1e-9:
+                raise ValueError(f"{name} must be >= min_dwell_min + step_min = {floor_min / 60.0:.4g} h")
+        if self.ramp_min < self.step_min:
+            raise ValueError(f"ramp_min must be >= step_min = {self.step_min:g} min")
+
+    @classmethod
+    def from_request(cls, clouds: Clouds) -> CloudParams:
+        """Parameters of a request's ``clouds`` block (the preset resolved to k_min,DNI and k_max,DHI)."""
+        return cls(
+            mean_cloudy_h=clouds.mean_cloudy_h,
+            mean_clear_h=clouds.mean_clear_h,
+            min_dwell_min=clouds.min_dwell_min,
+            p_opaque=clouds.p_opaque,
+            ramp_min=clouds.ramp_min,
+            step_min=clouds.step_min,
+            k_dni_min=clouds.k_dni,
+            k_dhi_max=clouds.k_dhi,
+        )
+
+    @property
+    def step_s(self) -> float:
+        """Δt of the grid [s]."""
+        return 60.0 * self.step_min
+
+    @property
+    def transition_probabilities(self) -> tuple[float, float]:
+        """P(cloudy → clear) and P(clear → cloudy) per step once t_min has passed: Δt/(t_i − t_min)."""
+        return (
+            self.step_min / (60.0 * self.mean_cloudy_h - self.min_dwell_min),
+            self.step_min / (60.0 * self.mean_clear_h - self.min_dwell_min),
+        )
+
+    @property
+    def clear_probability(self) -> float:
+        """Stationary probability of the clear state, t₁/(t₀ + t₁)."""
+        return self.mean_clear_h / (self.mean_cloudy_h + self.mean_clear_h)
+
+
+def cloud_grid_size(duration_s: float, params: CloudParams) -> int:
+    """Number of grid samples covering [0, ``duration_s``] plus a margin of two samples."""
+    intervals = math.ceil(duration_s / params.step_s - 1e-9)
+    return max(intervals, 0) + 1 + GRID_MARGIN_SAMPLES
+
+
+def _clear_grid(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudParams) -> np.ndarray:
+    """Clear-state flags, grid-major (n, runs), of :func:`cloud_states`."""
+    u = np.asarray(u_transition, dtype=float)
+    runs, n = u.shape
+    p_from_cloudy, p_from_clear = params.transition_probabilities
+    # Both comparisons over the whole array at once, then one contiguous row per step. The
+    # per-step choice between them is the bitwise select leaves_cloudy ^ ((leaves_cloudy ^
+    # leaves_clear) & clear), which avoids a temporary array per step.
+    leaves_cloudy = np.ascontiguousarray((u < p_from_cloudy).T)
+    differs = leaves_cloudy ^ np.ascontiguousarray((u < p_from_clear).T)
+    # t_state ≥ t_min ⇔ at least this many steps since the state's first sample.
+    dwell_steps = math.ceil(params.min_dwell_min / params.step_min - _DWELL_TOLERANCE)
+    clear = np.empty((n, runs), dtype=bool)
+    clear[0] = np.broadcast_to(np.asarray(u_initial, dtype=float), (runs,)) < params.clear_probability
+    steps_in_state = np.full(runs, dwell_steps, dtype=np.int32)
+    switch = np.empty(runs, dtype=bool)
+    stay = np.empty(runs, dtype=bool)
+    for k in range(1, n):
+        np.logical_and(differs[k], clear[k - 1], out=switch)
+        switch ^= leaves_cloudy[k]
+        switch &= steps_in_state >= dwell_steps
+        np.logical_xor(clear[k - 1], switch, out=clear[k])
+        steps_in_state += 1
+        np.logical_not(switch, out=stay)
+        steps_in_state *= stay
+    return clear
+
+
+def cloud_states(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudParams) -> np.ndarray:
+    """Semi-Markov clear/cloudy states on the grid, 0 cloudy and 1 clear.
+
+    MODEL.md §4.2. The time in the current state t_state counts from the state's first sample
+    (0 there). Between samples k − 1 and k the state may change only if t_state ≥ t_min, then with
+    probability p_i = Δt/(t_i − t_min); a state thus lasts t_min + K Δt with K ~ Geometric(p_i) on
+    {1, 2, …}, mean t_i exactly when t_min is a multiple of Δt. The initial state is clear when
+    ``u_initial`` < t₁/(t₀ + t₁) (the stationary probability) and starts with t_state = t_min, so
+    it may change at the first step.
+
+    Parameters
+    ----------
+    u_initial : array_like, shape (runs,)
+        Uniforms on [0, 1) for the initial state.
+    u_transition : array_like, shape (runs, n)
+        Uniforms on [0, 1); column k decides the step from sample k − 1 to k (a change when below
+        p_i), column 0 is unused.
+    params : CloudParams
+
+    Returns
+    -------
+    numpy.ndarray of int8, shape (runs, n)
+    """
+    return np.ascontiguousarray(_clear_grid(u_initial, u_transition, params).T).astype(np.int8)
+
+
+def _opacity_grid(clear: np.ndarray, u_opaque: ArrayLike, u_level: ArrayLike, p_opaque: float) -> np.ndarray:
+    """Episode opacity, grid-major (n, runs), from grid-major clear flags."""
+    cloudy = ~clear
+    entry = cloudy.copy()
+    entry[1:] &= clear[:-1]
+    level = PARTIAL_OPACITY_MIN + PARTIAL_OPACITY_RANGE * np.asarray(u_level, dtype=float)
+    # A partial level stays below 1, so the maximum with the opaque flag (0 or 1) sets O = 1.
+    np.maximum(level, np.asarray(u_opaque, dtype=float) < p_opaque, out=level)
+    drawn = np.ascontiguousarray(np.broadcast_to(level, clear.shape[::-1]).T)
+    drawn *= entry
+    # The sample before an entry is clear (O = 0), so O_k = (O_{k−1} + drawn_k) · cloudy_k holds the
+    # value drawn at the entry for the whole episode and exactly.
+    opacity = np.empty(clear.shape)
+    opacity[0] = drawn[0]
+    for k in range(1, clear.shape[0]):
+        np.add(opacity[k - 1], drawn[k], out=opacity[k])
+        opacity[k] *= cloudy[k]
+    return opacity
+
+
+def episode_opacity(states: ArrayLike, u_opaque: ArrayLike, u_level: ArrayLike, p_opaque: float) -> np.ndarray:
+    """Cloud opacity O per sample, drawn once on entry into each cloudy episode.
+
+    MODEL.md §4.2: O = 1 if ξ₁ < p_op, else O = 0.2 + 0.6 ξ₂, held for the whole episode, with
+    ξ₁ = ``u_opaque`` and ξ₂ = ``u_level`` at the episode's first sample; O = 0 when clear.
+
+    Parameters
+    ----------
+    states : array_like of int, shape (runs, n)
+        From :func:`cloud_states`.
+    u_opaque, u_level : array_like, shape (runs, n)
+        Uniforms on [0, 1); only the values at episode entries are used.
+    p_opaque : float
+        p_op [-].
+
+    Returns
+    -------
+    numpy.ndarray, shape (runs, n)
+    """
+    clear = np.ascontiguousarray((np.asarray(states) == CLEAR).T)
+    return np.ascontiguousarray(_opacity_grid(clear, u_opaque, u_level, p_opaque).T)
+
+
+def _moving_average(x: np.ndarray, width: int) -> np.ndarray:
+    """Centred moving average along axis 0, edges padded with the edge value (a running sum)."""
+    n = x.shape[0]
+    before = width // 2
+    after = width - 1 - before
+
+    def padded(j: int) -> np.ndarray:
+        return x[min(max(j, 0), n - 1)]
+
+    total = np.zeros_like(x[0])
+    for j in range(-before, after + 1):
+        total += padded(j)
+    out = np.empty_like(x)
+    np.multiply(total, 1.0 / width, out=out[0])
+    for i in range(1, n):
+        total += padded(i + after)
+        total -= padded(i - before - 1)
+        np.multiply(total, 1.0 / width, out=out[i])
+    return out
+
+
+def _low_pass(x: np.ndarray, alpha: float, backward: bool = False) -> np.ndarray:
+    """First-order low-pass y_i = (1 − α) y_{i−1} + α x_i along axis 0 (or from the end when
+    ``backward``), started at its first sample."""
+    order = range(x.shape[0] - 1, -1, -1) if backward else range(x.shape[0])
+    y = np.empty_like(x)
+    weighted = alpha * x
+    previous = None
+    for i in order:
+        if previous is None:
+            y[i] = x[i]
+        else:
+            np.multiply(y[previous], 1.0 - alpha, out=y[i])
+            y[i] += weighted[i]
+        previous = i
+    return y
+
+
+def _smoothed_grid(x: np.ndarray, params: CloudParams) -> np.ndarray:
+    """:func:`smoothed_opacity` along axis 0 of a contiguous array."""
+    width = math.floor(params.ramp_min / params.step_min + 0.5)
+    alpha = params.step_min / params.ramp_min
+    forward = _low_pass(_moving_average(x, width), alpha)
+    return _low_pass(forward, alpha, backward=True)
+
+
+def smoothed_opacity(opacity: ArrayLike, params: CloudParams) -> np.ndarray:
+    """Opacity with physical cloud edges, Ô, along the last axis (the grid).
+
+    MODEL.md §4.2. First a centred moving average of width w = round(t_ramp/Δt) samples (halves
+    rounded up), edges padded with the edge value; for an even w the window holds w/2 samples
+    before the centre and w/2 − 1 after it (as ``scipy.ndimage.uniform_filter1d``). Then a
+    zero-phase first-order low-pass Ô_i = (1 − α_O) Ô_{i−1} + α_O Õ_i, α_O = Δt/t_ramp, run forward
+    and then backward, each pass started at its first sample.
+    """
+    x = np.moveaxis(np.asarray(opacity, dtype=float), -1, 0)
+    smoothed = _smoothed_grid(np.ascontiguousarray(x.reshape(x.shape[0], -1)), params).reshape(x.shape)
+    return np.ascontiguousarray(np.moveaxis(smoothed, 0, -1))
+
+
+def cloud_modifiers(smoothed: ArrayLike, k_dni_min: ArrayLike, k_dhi_max: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Irradiance modifiers k_DNI = 1 − Ô (1 − k_min,DNI) and k_DHI = 1 + Ô (k_max,DHI − 1). MODEL.md §4.2."""
+    o = np.asarray(smoothed, dtype=float)
+    return 1.0 - o * (1.0 - np.asarray(k_dni_min, dtype=float)), 1.0 + o * (np.asarray(k_dhi_max, dtype=float) - 1.0)
+
+
+def cloud_profile(
+    u_initial: ArrayLike, u_transition: ArrayLike, u_opaque: ArrayLike, u_level: ArrayLike, params: CloudParams
+) -> tuple[np.ndarray, np.ndarray]:
+    """Cloud modifiers k_DNI, k_DHI on the grid, shape (runs, n), from the run's uniforms.
+
+    MODEL.md §4.2: :func:`cloud_states`, :func:`episode_opacity`, :func:`smoothed_opacity` and
+    :func:`cloud_modifiers` in turn. ``u_initial`` has shape (runs,), the others (runs, n) with n
+    from :func:`cloud_grid_size`.
+    """
+    # Grid-major (n, runs) throughout: each step of the loops reads one contiguous row.
+    clear = _clear_grid(u_initial, u_transition, params)
+    smoothed = _smoothed_grid(_opacity_grid(clear, u_opaque, u_level, params.p_opaque), params)
+    return cloud_modifiers(np.ascontiguousarray(smoothed.T), params.k_dni_min, params.k_dhi_max)
+
+
+def interpolate_modifiers(grid: ArrayLike, step_s: float, t_s: ArrayLike) -> np.ndarray:
+    """Linear interpolation of a grid (…, n) sampled every ``step_s`` to the times ``t_s`` (m,).
+
+    MODEL.md §4.2 (the modifiers at every simulation time). Time 0 is the first sample.
+
+    Returns
+    -------
+    numpy.ndarray, shape (…, m)
+
+    Raises
+    ------
+    ValueError
+        If a time lies outside [0, (n − 1) step_s].
+    """
+    values = np.asarray(grid, dtype=float)
+    n = values.shape[-1]
+    position = np.asarray(t_s, dtype=float) / step_s
+    if n < 2 or np.any(position < 0.0) or np.any(position > n - 1 + 1e-9):
+        raise ValueError(f"times must lie within the cloud grid [0, {(n - 1) * step_s:g}] s")
+    index = np.clip(np.floor(position).astype(np.intp), 0, n - 2)
+    fraction = position - index
+    return values[..., index] * (1.0 - fraction) + values[..., index + 1] * fraction
