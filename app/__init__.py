@@ -1,0 +1,1 @@
+"""The Sortie service: REST API, database-backed mission queue and storage."""

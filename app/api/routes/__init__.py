@@ -1,0 +1,1 @@
+"""Routers mounted by :func:`app.main.create_app`."""

@@ -1,0 +1,169 @@
+"""``/api/v1/missions``: submit, follow, read, list and cancel Monte Carlo missions."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Annotated, Any
+
+from fastapi import APIRouter, HTTPException, Query, Response, status
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import StreamingResponse
+
+from app.api.deps import QueueDep, SettingsDep, WriteAccess
+from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
+from app.models import Status
+from app.queue import InvalidCursor, MissionNotFound, MissionQueue, MissionView
+from simcore.mission import RequestError, check_request
+from simcore.montecarlo import RunSamples
+from simcore.request import MissionRequest
+from simcore.result import MissionResult
+
+router = APIRouter(prefix="/api/v1/missions", tags=["missions"])
+
+_NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": Problem, "description": "no such mission"}}
+_NOT_FINISHED: dict[int | str, dict[str, Any]] = {
+    409: {"model": Problem, "description": "the mission has not succeeded (yet)"}
+}
+_UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "description": "API key missing or wrong"}}
+
+
+def _invalid(loc: tuple[str, ...], message: str, value: Any, kind: str = "value_error") -> RequestValidationError:
+    return RequestValidationError([{"type": kind, "loc": loc, "msg": message, "input": value}])
+
+
+def _found(queue: MissionQueue, mission_id: str) -> MissionView:
+    view = queue.get(mission_id)
+    if view is None:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no mission {mission_id!r}")
+    return view
+
+
+def _succeeded(queue: MissionQueue, mission_id: str) -> MissionView:
+    view = _found(queue, mission_id)
+    if view.status is Status.SUCCEEDED:
+        return view
+    if view.status is Status.FAILED:
+        raise HTTPException(status.HTTP_409_CONFLICT, f"the mission failed: {view.error}")
+    if view.status is Status.CANCELLED:
+        raise HTTPException(status.HTTP_409_CONFLICT, "the mission was cancelled")
+    raise HTTPException(
+        status.HTTP_409_CONFLICT,
+        f"the mission is {view.status.value} ({view.runs_done} of {view.runs_total} runs done)",
+    )
+
+
+@router.post(
+    "",
+    status_code=status.HTTP_202_ACCEPTED,
+    response_model=MissionAccepted,
+    dependencies=[WriteAccess],
+    responses={
+        200: {"model": MissionAccepted, "description": "an identical request has already succeeded"},
+        **_UNAUTHORIZED,
+        413: {"model": Problem, "description": "request body too large"},
+    },
+)
+def submit_mission(
+    request: MissionRequest, response: Response, queue: QueueDep, settings: SettingsDep
+) -> MissionAccepted:
+    """Queue a mission (202), or answer with an identical live or already computed one."""
+    runs = request.monte_carlo.runs
+    if runs > settings.max_runs_per_request:
+        raise _invalid(
+            ("body", "monte_carlo", "runs"),
+            f"Input should be less than or equal to {settings.max_runs_per_request} on this server",
+            runs,
+            kind="less_than_equal",
+        )
+    try:
+        check_request(request)
+    except RequestError as err:
+        raise _invalid(("body", *err.loc), err.message, None) from err
+    submission = queue.submit(request)
+    mission = submission.mission
+    if mission.status is Status.SUCCEEDED:
+        response.status_code = status.HTTP_200_OK
+    links = mission_links(mission.id)
+    response.headers["Location"] = links.self
+    return MissionAccepted(id=mission.id, status=mission.status.value, links=links)
+
+
+@router.get("", response_model=MissionPage)
+def list_missions(
+    queue: QueueDep,
+    status_filter: Annotated[StatusName | None, Query(alias="status")] = None,
+    limit: Annotated[int, Query(ge=1, le=500)] = 50,
+    cursor: Annotated[str | None, Query(max_length=200)] = None,
+) -> MissionPage:
+    """Missions, newest first; follow ``next_cursor`` for older ones."""
+    try:
+        views, next_cursor = queue.list_missions(
+            Status(status_filter) if status_filter else None, limit=limit, cursor=cursor
+        )
+    except InvalidCursor as err:
+        raise _invalid(("query", "cursor"), str(err), cursor) from err
+    return MissionPage(items=[MissionStatus.of(v) for v in views], next_cursor=next_cursor)
+
+
+@router.get("/{mission_id}", response_model=MissionStatus, responses=_NOT_FOUND)
+def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
+    """Status, progress (runs done of total), timestamps and error of a mission."""
+    return MissionStatus.of(_found(queue, mission_id))
+
+
+@router.get("/{mission_id}/result", response_model=MissionResult, responses={**_NOT_FOUND, **_NOT_FINISHED})
+def get_result(mission_id: str, queue: QueueDep) -> MissionResult:
+    """The merged MissionResult; 409 until the mission has succeeded."""
+    _succeeded(queue, mission_id)
+    return MissionResult.model_validate(queue.result(mission_id))
+
+
+def _csv(parts: list[RunSamples]) -> Iterator[str]:
+    yield "run,flight_time_min,censored\n"
+    for part in parts:
+        minutes, censored = part.flight_time_min.tolist(), part.censored.tolist()
+        # repr() is the shortest text that parses back to the same float64.
+        yield "".join(
+            f"{part.start + i},{m!r},{int(c)}\n" for i, (m, c) in enumerate(zip(minutes, censored, strict=True))
+        )
+
+
+@router.get(
+    "/{mission_id}/samples.csv",
+    response_class=StreamingResponse,
+    response_model=None,
+    responses={
+        200: {"content": {"text/csv": {}}, "description": "run, flight_time_min, censored (0/1) per run"},
+        **_NOT_FOUND,
+        **_NOT_FINISHED,
+    },
+)
+def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
+    """Per-run flight times of a succeeded mission as CSV."""
+    _succeeded(queue, mission_id)
+    return StreamingResponse(
+        _csv(queue.samples(mission_id)),
+        media_type="text/csv",
+        headers={"Content-Disposition": f'attachment; filename="{mission_id}-samples.csv"'},
+    )
+
+
+@router.delete(
+    "/{mission_id}",
+    response_model=MissionStatus,
+    dependencies=[WriteAccess],
+    responses={
+        **_NOT_FOUND,
+        **_UNAUTHORIZED,
+        409: {"model": Problem, "description": "the mission already succeeded or failed"},
+    },
+)
+def cancel_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
+    """Cancel a queued or running mission; workers stop its shards at their next check."""
+    try:
+        view = queue.cancel(mission_id)
+    except MissionNotFound:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no mission {mission_id!r}") from None
+    if view.status in (Status.SUCCEEDED, Status.FAILED):
+        raise HTTPException(status.HTTP_409_CONFLICT, f"the mission already {view.status.value}")
+    return MissionStatus.of(view)

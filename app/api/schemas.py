@@ -1,0 +1,88 @@
+"""Response models of the REST API (the request body is :class:`simcore.request.MissionRequest`)."""
+
+from __future__ import annotations
+
+import datetime as dt
+from typing import Literal
+
+from pydantic import BaseModel, Field
+
+from app.queue import MissionView
+
+StatusName = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+
+
+class MissionLinks(BaseModel):
+    self: str
+    result: str
+    samples: str
+
+
+def mission_links(mission_id: str) -> MissionLinks:
+    base = f"/api/v1/missions/{mission_id}"
+    return MissionLinks(self=base, result=f"{base}/result", samples=f"{base}/samples.csv")
+
+
+class MissionAccepted(BaseModel):
+    """Answer to a submission: the job to follow (possibly an identical earlier one)."""
+
+    id: str
+    status: StatusName
+    links: MissionLinks
+
+
+class Progress(BaseModel):
+    runs_done: int = Field(ge=0)
+    runs_total: int = Field(ge=1)
+    fraction: float = Field(ge=0.0, le=1.0)
+
+
+class MissionStatus(BaseModel):
+    id: str
+    status: StatusName
+    label: str | None
+    request_hash: str
+    progress: Progress
+    shards: int = Field(description="units of work the mission was split into")
+    created_at: dt.datetime
+    started_at: dt.datetime | None
+    finished_at: dt.datetime | None
+    error: str | None = Field(description="why the mission failed")
+    links: MissionLinks
+
+    @classmethod
+    def of(cls, view: MissionView) -> MissionStatus:
+        return cls(
+            id=view.id,
+            status=view.status.value,
+            label=view.label,
+            request_hash=view.request_hash,
+            progress=Progress(
+                runs_done=view.runs_done, runs_total=view.runs_total, fraction=view.runs_done / view.runs_total
+            ),
+            shards=view.shards_total,
+            created_at=view.created_at,
+            started_at=view.started_at,
+            finished_at=view.finished_at,
+            error=view.error,
+            links=mission_links(view.id),
+        )
+
+
+class MissionPage(BaseModel):
+    items: list[MissionStatus]
+    next_cursor: str | None = Field(description="pass as ?cursor= for the next (older) page; null on the last page")
+
+
+class Problem(BaseModel):
+    detail: str
+
+
+class Health(BaseModel):
+    status: Literal["ok"]
+
+
+class Readiness(BaseModel):
+    status: Literal["ready", "not_ready"]
+    checks: dict[str, bool] = Field(description="database, migrations, workers")
+    detail: dict[str, str]

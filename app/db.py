@@ -1,0 +1,116 @@
+"""Database engines built from settings, write transactions, and schema migrations.
+
+No engine exists at import time: :func:`create_db_engine` builds one from :class:`Settings`, so a
+test can point the service at a fresh SQLite file or a fresh PostgreSQL schema.
+
+SQLite runs in WAL mode (readers never block the writer) with a busy timeout. Python's
+``sqlite3`` driver opens transactions lazily and only before DML, so the driver's own
+transaction handling is switched off and ``BEGIN`` is emitted here, which also lets
+:func:`write_transaction` take the write lock up front with ``BEGIN IMMEDIATE``: a deferred
+transaction that reads and then writes fails with ``SQLITE_BUSY`` instead of waiting.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from alembic import command
+from alembic.config import Config
+from alembic.runtime.migration import MigrationContext
+from alembic.script import ScriptDirectory
+from sqlalchemy import Connection, Engine, create_engine, event, text
+
+import migrations
+from app.settings import Settings
+
+MIGRATIONS_DIR = Path(migrations.__file__).resolve().parent
+
+#: Key of the PostgreSQL advisory lock that serialises concurrent ``upgrade`` calls
+#: (several containers starting at once); the bytes spell "sortie".
+_MIGRATION_LOCK_KEY = 0x736F72746965
+
+
+def create_db_engine(settings: Settings) -> Engine:
+    """A SQLAlchemy engine for ``settings.database_url`` (SQLite file or PostgreSQL via psycopg 3)."""
+    if settings.database_url.startswith("sqlite"):
+        engine = create_engine(settings.database_url, connect_args={"timeout": settings.sqlite_busy_timeout_s})
+        _configure_sqlite(engine, busy_timeout_ms=int(settings.sqlite_busy_timeout_s * 1000))
+        return engine
+    return create_engine(settings.database_url, pool_pre_ping=True)
+
+
+def _configure_sqlite(engine: Engine, busy_timeout_ms: int) -> None:
+    @event.listens_for(engine, "connect")
+    def _on_connect(dbapi_connection: Any, _record: Any) -> None:
+        dbapi_connection.isolation_level = None  # transactions are begun explicitly below
+        cursor = dbapi_connection.cursor()
+        cursor.execute("PRAGMA journal_mode=WAL")
+        cursor.execute(f"PRAGMA busy_timeout={busy_timeout_ms}")
+        cursor.execute("PRAGMA foreign_keys=ON")
+        # WAL + NORMAL is durable against application crashes; only an OS crash may lose the last commits.
+        cursor.execute("PRAGMA synchronous=NORMAL")
+        cursor.close()
+
+    @event.listens_for(engine, "begin")
+    def _on_begin(connection: Connection) -> None:
+        mode = connection.get_execution_options().get("sqlite_begin", "DEFERRED")
+        connection.exec_driver_sql(f"BEGIN {mode}")
+
+
+@contextmanager
+def write_transaction(engine: Engine) -> Iterator[Connection]:
+    """A transaction that will write: on SQLite it holds the write lock from its first statement."""
+    with engine.connect() as connection:
+        connection.execution_options(sqlite_begin="IMMEDIATE")
+        with connection.begin():
+            yield connection
+
+
+def alembic_config() -> Config:
+    """Alembic configuration pointing at the packaged ``migrations`` scripts."""
+    config = Config()
+    config.set_main_option("script_location", str(MIGRATIONS_DIR))
+    return config
+
+
+def head_revision() -> str | None:
+    """The newest migration shipped with this version."""
+    return ScriptDirectory.from_config(alembic_config()).get_current_head()
+
+
+def current_revision(engine: Engine) -> str | None:
+    """The migration the database is at (``None`` for an empty database)."""
+    with engine.connect() as connection:
+        return MigrationContext.configure(connection).get_current_revision()
+
+
+def upgrade(engine: Engine, revision: str = "head") -> None:
+    """Apply migrations up to ``revision``; safe to call from several processes at once."""
+    config = alembic_config()
+    with engine.connect() as connection:
+        if connection.dialect.name == "postgresql":
+            connection.execute(text("SELECT pg_advisory_lock(:key)"), {"key": _MIGRATION_LOCK_KEY})
+            connection.commit()
+        else:
+            connection.execution_options(sqlite_begin="IMMEDIATE")
+        try:
+            config.attributes["connection"] = connection
+            command.upgrade(config, revision)
+            connection.commit()
+        finally:
+            if connection.dialect.name == "postgresql":
+                connection.rollback()
+                connection.execute(text("SELECT pg_advisory_unlock(:key)"), {"key": _MIGRATION_LOCK_KEY})
+                connection.commit()
+
+
+def downgrade(engine: Engine, revision: str) -> None:
+    """Revert migrations down to ``revision`` (``"base"`` drops every table)."""
+    config = alembic_config()
+    with engine.connect() as connection:
+        config.attributes["connection"] = connection
+        command.downgrade(config, revision)
+        connection.commit()

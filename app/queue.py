@@ -1,0 +1,581 @@
+"""The mission queue: submission with dedupe, shard claims under leases, retries, cancellation.
+
+One interface over two claim strategies:
+
+* PostgreSQL — ``WITH picked AS (SELECT … FOR UPDATE SKIP LOCKED) UPDATE … FROM picked
+  RETURNING …``: concurrent workers skip each other's rows instead of waiting on them.
+* SQLite — ``UPDATE … WHERE id IN (SELECT … LIMIT n) RETURNING …`` inside ``BEGIN IMMEDIATE``:
+  the database has one writer at a time, so the claim is atomic by construction.
+
+A claim hands out a lease (owner, a fresh token, an expiry). The worker renews it with
+:meth:`MissionQueue.heartbeat`; every later write for that shard names the token, so a worker
+whose lease was re-queued, or whose mission was cancelled, can no longer change anything. A
+stale lease is re-queued by :meth:`MissionQueue.reap_expired` as a failed attempt; attempts wait
+``backoff_base_s · 2**(k-1)`` and after ``max_attempts`` the mission fails with the error stored.
+A shard's samples are written in the same transaction as its ``succeeded`` state, and the
+transaction that completes the last shard also merges every shard into the stored result.
+
+Lock order (PostgreSQL): every write locks the mission row first, then its shards; the claim,
+the only statement that takes shard locks before the mission's, skips locked rows instead of
+waiting on them, so no cycle of waits can form.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import datetime as dt
+import enum
+import os
+import socket
+import uuid
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from sqlalchemy import Connection, Engine, Row, and_, case, delete, func, insert, or_, select, text, update
+from sqlalchemy.exc import IntegrityError
+
+from app.db import write_transaction
+from app.models import LIVE, Status, missions, results, samples, shards, workers
+from app.settings import Settings
+from simcore import MODEL_VERSION
+from simcore.montecarlo import RunSamples, concatenate, summarize
+from simcore.request import MissionRequest
+from simcore.result import MissionResult
+
+Clock = Callable[[], dt.datetime]
+
+
+def utc_now() -> dt.datetime:
+    return dt.datetime.now(dt.UTC)
+
+
+@dataclass(frozen=True)
+class MissionView:
+    """What the API shows of a mission."""
+
+    id: str
+    status: Status
+    label: str | None
+    request_hash: str
+    runs_total: int
+    runs_done: int
+    shards_total: int
+    created_at: dt.datetime
+    started_at: dt.datetime | None
+    finished_at: dt.datetime | None
+    error: str | None
+
+
+@dataclass(frozen=True)
+class Submission:
+    mission: MissionView
+    created: bool  # False: an identical live or finished mission answered the request
+
+
+@dataclass(frozen=True)
+class ShardLease:
+    """A claimed shard: runs ``[run_start, run_stop)`` of ``request``, valid while ``token`` holds."""
+
+    shard_id: int
+    mission_id: str
+    number: int
+    run_start: int
+    run_stop: int
+    attempt: int
+    token: str
+    request: MissionRequest
+
+    @property
+    def runs(self) -> int:
+        return self.run_stop - self.run_start
+
+
+class Completion(enum.Enum):
+    LOST = "lost"  # the lease was no longer ours: nothing was written
+    SHARD_DONE = "shard_done"
+    MISSION_DONE = "mission_done"  # this shard was the last; the result is stored
+
+
+class MissionNotFound(LookupError):
+    pass
+
+
+class InvalidCursor(ValueError):
+    pass
+
+
+def shard_bounds(runs: int, shard_runs: int) -> list[tuple[int, int]]:
+    """Consecutive ``[start, stop)`` run ranges of at most ``shard_runs`` runs covering ``runs``."""
+    return [(start, min(start + shard_runs, runs)) for start in range(0, runs, shard_runs)]
+
+
+def encode_cursor(created_at: dt.datetime, mission_id: str) -> str:
+    return base64.urlsafe_b64encode(f"{created_at.isoformat()}|{mission_id}".encode()).decode()
+
+
+def decode_cursor(cursor: str) -> tuple[dt.datetime, str]:
+    try:
+        stamp, mission_id = base64.urlsafe_b64decode(cursor.encode()).decode().split("|")
+        created_at = dt.datetime.fromisoformat(stamp)
+    except (binascii.Error, UnicodeError, ValueError) as err:
+        raise InvalidCursor("not a cursor returned by this API") from err
+    if created_at.tzinfo is None:
+        raise InvalidCursor("not a cursor returned by this API")
+    return created_at, mission_id
+
+
+_NO_LEASE: dict[str, Any] = {"lease_owner": None, "lease_token": None, "lease_expires_at": None}
+
+
+class MissionQueue:
+    """Missions and their shards in one database; safe for many processes and threads."""
+
+    def __init__(self, engine: Engine, settings: Settings, clock: Clock = utc_now) -> None:
+        self.engine = engine
+        self.settings = settings
+        self.clock = clock
+        self._claim_rows = _claim_postgresql if engine.dialect.name == "postgresql" else _claim_sqlite
+
+    # --- submission and reading -------------------------------------------------------------
+
+    def submit(self, request: MissionRequest) -> Submission:
+        """Queue ``request``, or answer it with an identical finished or live mission."""
+        request_hash = request.request_hash()
+        while True:
+            try:
+                mission_id, created = self._submit_once(request, request_hash)
+                break
+            except IntegrityError:
+                # A concurrent identical submission won the live-hash unique index: answer with it.
+                continue
+        view = self.get(mission_id)
+        assert view is not None
+        return Submission(view, created)
+
+    def _submit_once(self, request: MissionRequest, request_hash: str) -> tuple[str, bool]:
+        now = self.clock()
+        with write_transaction(self.engine) as conn:
+            existing = conn.execute(
+                select(missions.c.id)
+                .where(
+                    missions.c.request_hash == request_hash,
+                    or_(
+                        missions.c.status.in_(LIVE),
+                        and_(missions.c.status == Status.SUCCEEDED, missions.c.model_version == MODEL_VERSION),
+                    ),
+                )
+                .order_by(case((missions.c.status == Status.SUCCEEDED, 0), else_=1), missions.c.created_at.desc())
+                .limit(1)
+            ).scalar()
+            if existing is not None:
+                return existing, False
+            mission_id = uuid.uuid4().hex
+            runs = request.monte_carlo.runs
+            conn.execute(
+                insert(missions).values(
+                    id=mission_id,
+                    request_hash=request_hash,
+                    model_version=MODEL_VERSION,
+                    request=request.model_dump(mode="json"),
+                    label=request.label,
+                    status=Status.QUEUED,
+                    runs_total=runs,
+                    created_at=now,
+                )
+            )
+            conn.execute(
+                insert(shards),
+                [
+                    {
+                        "mission_id": mission_id,
+                        "number": number,
+                        "run_start": start,
+                        "run_stop": stop,
+                        "status": Status.QUEUED,
+                        "attempts": 0,
+                        "available_at": now,
+                        "runs_done": 0,
+                    }
+                    for number, (start, stop) in enumerate(shard_bounds(runs, self.settings.shard_runs))
+                ],
+            )
+            return mission_id, True
+
+    def _view_query(self) -> Any:
+        runs_done = (
+            select(func.coalesce(func.sum(shards.c.runs_done), 0))
+            .where(shards.c.mission_id == missions.c.id)
+            .scalar_subquery()
+        )
+        shards_total = select(func.count()).where(shards.c.mission_id == missions.c.id).scalar_subquery()
+        return select(
+            missions.c.id,
+            missions.c.status,
+            missions.c.label,
+            missions.c.request_hash,
+            missions.c.runs_total,
+            runs_done.label("runs_done"),
+            shards_total.label("shards_total"),
+            missions.c.created_at,
+            missions.c.started_at,
+            missions.c.finished_at,
+            missions.c.error,
+        )
+
+    @staticmethod
+    def _view(row: Row[Any]) -> MissionView:
+        values = row._asdict()
+        values["status"] = Status(values["status"])
+        values["runs_done"] = int(values["runs_done"])
+        return MissionView(**values)
+
+    def get(self, mission_id: str) -> MissionView | None:
+        with self.engine.connect() as conn:
+            row = conn.execute(self._view_query().where(missions.c.id == mission_id)).first()
+        return None if row is None else self._view(row)
+
+    def list_missions(
+        self, status: Status | None = None, limit: int = 50, cursor: str | None = None
+    ) -> tuple[list[MissionView], str | None]:
+        """Missions newest first; the second value is the cursor of the next page (``None``: last page)."""
+        query = self._view_query().order_by(missions.c.created_at.desc(), missions.c.id.desc()).limit(limit + 1)
+        if status is not None:
+            query = query.where(missions.c.status == status)
+        if cursor is not None:
+            created_at, mission_id = decode_cursor(cursor)
+            query = query.where(
+                or_(
+                    missions.c.created_at < created_at,
+                    and_(missions.c.created_at == created_at, missions.c.id < mission_id),
+                )
+            )
+        with self.engine.connect() as conn:
+            rows = conn.execute(query).all()
+        views = [self._view(row) for row in rows[:limit]]
+        next_cursor = encode_cursor(views[-1].created_at, views[-1].id) if len(rows) > limit else None
+        return views, next_cursor
+
+    def result(self, mission_id: str) -> dict[str, Any] | None:
+        """The stored MissionResult (JSON) of a succeeded mission."""
+        with self.engine.connect() as conn:
+            return conn.execute(select(results.c.result).where(results.c.mission_id == mission_id)).scalar()
+
+    def samples(self, mission_id: str) -> list[RunSamples]:
+        """Per-shard samples of the mission's finished shards, ordered by first run."""
+        with self.engine.connect() as conn:
+            return _read_samples(conn, mission_id)
+
+    # --- cancellation ------------------------------------------------------------------------
+
+    def cancel(self, mission_id: str) -> MissionView:
+        """Cancel a live mission and its unfinished shards; finished missions are left as they are."""
+        now = self.clock()
+        with write_transaction(self.engine) as conn:
+            status = _lock_mission(conn, mission_id)
+            if status is None:
+                raise MissionNotFound(mission_id)
+            if status in LIVE:
+                conn.execute(
+                    update(missions).where(missions.c.id == mission_id).values(status=Status.CANCELLED, finished_at=now)
+                )
+                _cancel_live_shards(conn, mission_id, now)
+        view = self.get(mission_id)
+        assert view is not None
+        return view
+
+    # --- the worker side ---------------------------------------------------------------------
+
+    def claim(self, owner: str, limit: int = 1) -> list[ShardLease]:
+        """Lease up to ``limit`` queued shards whose backoff has passed, oldest first."""
+        now = self.clock()
+        token = uuid.uuid4().hex
+        values = {
+            "status": Status.RUNNING,
+            "attempts": shards.c.attempts + 1,
+            "lease_owner": owner,
+            "lease_token": token,
+            "lease_expires_at": now + dt.timedelta(seconds=self.settings.lease_s),
+            "heartbeat_at": now,
+            "started_at": now,
+            "runs_done": 0,
+        }
+        with write_transaction(self.engine) as conn:
+            rows = self._claim_rows(conn, now, limit, values)
+            if not rows:
+                return []
+            mission_ids = sorted({row.mission_id for row in rows})
+            # SKIP LOCKED: a mission row held by a concurrent cancel or failure is theirs to change.
+            queued = (
+                select(missions.c.id)
+                .where(missions.c.id.in_(mission_ids), missions.c.status == Status.QUEUED)
+                .with_for_update(skip_locked=True)
+            )
+            conn.execute(
+                update(missions).where(missions.c.id.in_(queued)).values(status=Status.RUNNING, started_at=now)
+            )
+            requests = dict(
+                conn.execute(select(missions.c.id, missions.c.request).where(missions.c.id.in_(mission_ids))).all()
+            )
+        parsed = {mission_id: MissionRequest.model_validate(data) for mission_id, data in requests.items()}
+        return [
+            ShardLease(
+                shard_id=row.id,
+                mission_id=row.mission_id,
+                number=row.number,
+                run_start=row.run_start,
+                run_stop=row.run_stop,
+                attempt=row.attempts,
+                token=token,
+                request=parsed[row.mission_id],
+            )
+            for row in sorted(rows, key=lambda r: r.id)
+        ]
+
+    def heartbeat(self, lease: ShardLease, runs_done: int) -> bool:
+        """Renew the lease and record progress; ``False`` means the lease is gone (stop working)."""
+        now = self.clock()
+        with write_transaction(self.engine) as conn:
+            renewed = conn.execute(
+                _leased(lease).values(
+                    lease_expires_at=now + dt.timedelta(seconds=self.settings.lease_s),
+                    heartbeat_at=now,
+                    runs_done=max(0, min(runs_done, lease.runs)),
+                )
+            ).rowcount
+        return renewed == 1
+
+    def release(self, lease: ShardLease) -> bool:
+        """Give a shard back unfinished (worker shutting down); the attempt is not counted."""
+        now = self.clock()
+        with write_transaction(self.engine) as conn:
+            released = conn.execute(
+                _leased(lease).values(
+                    status=Status.QUEUED, attempts=shards.c.attempts - 1, available_at=now, runs_done=0, **_NO_LEASE
+                )
+            ).rowcount
+        return released == 1
+
+    def complete(self, lease: ShardLease, result: RunSamples, compute_s: float) -> Completion:
+        """Store a shard's samples and mark it succeeded; the last shard also stores the merged result."""
+        if result.start != lease.run_start or len(result.flight_time_min) != lease.runs:
+            raise ValueError(f"samples cover runs from {result.start} ({len(result.flight_time_min)}), not the lease's")
+        now = self.clock()
+        with write_transaction(self.engine) as conn:
+            _lock_mission(conn, lease.mission_id)
+            done = conn.execute(
+                _leased(lease).values(
+                    status=Status.SUCCEEDED, runs_done=lease.runs, compute_s=compute_s, finished_at=now, **_NO_LEASE
+                )
+            ).rowcount
+            if done != 1:
+                return Completion.LOST
+            conn.execute(
+                insert(samples).values(
+                    shard_id=lease.shard_id,
+                    runs=lease.runs,
+                    flight_time_min=np.ascontiguousarray(result.flight_time_min, dtype="<f8").tobytes(),
+                    censored=np.ascontiguousarray(result.censored, dtype=np.bool_).tobytes(),
+                )
+            )
+            unfinished = conn.execute(
+                select(func.count()).where(shards.c.mission_id == lease.mission_id, shards.c.status != Status.SUCCEEDED)
+            ).scalar_one()
+            if unfinished:
+                return Completion.SHARD_DONE
+            merged = self._merge(conn, lease, now)
+            conn.execute(
+                insert(results).values(
+                    mission_id=lease.mission_id, result=merged.model_dump(mode="json"), created_at=now
+                )
+            )
+            _finish_mission(conn, lease.mission_id, Status.SUCCEEDED, now)
+            return Completion.MISSION_DONE
+
+    def _merge(self, conn: Connection, lease: ShardLease, now: dt.datetime) -> MissionResult:
+        parts = _read_samples(conn, lease.mission_id)
+        compute_s, started_at = conn.execute(
+            select(
+                select(func.sum(shards.c.compute_s)).where(shards.c.mission_id == lease.mission_id).scalar_subquery(),
+                missions.c.started_at,
+            ).where(missions.c.id == lease.mission_id)
+        ).one()
+        elapsed_s = (now - (started_at or now)).total_seconds()
+        timings = {"simulate": float(compute_s or 0.0), "elapsed": elapsed_s}
+        return summarize(lease.request, concatenate(parts), timings_s=timings)
+
+    def fail(self, lease: ShardLease, error: str) -> Completion:
+        """Record a failed attempt: retry after a backoff, or fail the mission after the last attempt."""
+        now = self.clock()
+        with write_transaction(self.engine) as conn:
+            _lock_mission(conn, lease.mission_id)
+            row = conn.execute(
+                select(shards.c.id, shards.c.mission_id, shards.c.number, shards.c.attempts).where(
+                    shards.c.id == lease.shard_id,
+                    shards.c.status == Status.RUNNING,
+                    shards.c.lease_token == lease.token,
+                )
+            ).first()
+            if row is None:
+                return Completion.LOST
+            self._retry_or_fail(conn, row, error, now)
+        return Completion.SHARD_DONE
+
+    def reap_expired(self) -> int:
+        """Re-queue (or fail) shards whose lease expired; returns how many were reaped."""
+        now = self.clock()
+        with self.engine.connect() as conn:
+            expired = conn.execute(
+                select(shards.c.id, shards.c.mission_id, shards.c.lease_token)
+                .where(shards.c.status == Status.RUNNING, shards.c.lease_expires_at < now)
+                .limit(100)
+            ).all()
+        reaped = 0
+        for shard_id, mission_id, token in expired:
+            with write_transaction(self.engine) as conn:
+                _lock_mission(conn, mission_id)
+                row = conn.execute(
+                    select(shards.c.id, shards.c.mission_id, shards.c.number, shards.c.attempts).where(
+                        shards.c.id == shard_id,
+                        shards.c.status == Status.RUNNING,
+                        shards.c.lease_token == token,
+                        shards.c.lease_expires_at < now,
+                    )
+                ).first()
+                if row is not None:
+                    self._retry_or_fail(conn, row, "lease expired: the worker stopped heartbeating", now)
+                    reaped += 1
+        return reaped
+
+    def backoff_s(self, attempt: int) -> float:
+        """Delay before attempt ``attempt + 1`` after attempt ``attempt`` failed."""
+        return min(self.settings.backoff_max_s, self.settings.backoff_base_s * 2.0 ** (attempt - 1))
+
+    def _retry_or_fail(self, conn: Connection, shard: Row[Any], error: str, now: dt.datetime) -> None:
+        if shard.attempts < self.settings.max_attempts:
+            conn.execute(
+                update(shards)
+                .where(shards.c.id == shard.id)
+                .values(
+                    status=Status.QUEUED,
+                    available_at=now + dt.timedelta(seconds=self.backoff_s(shard.attempts)),
+                    runs_done=0,
+                    last_error=error,
+                    **_NO_LEASE,
+                )
+            )
+            return
+        conn.execute(
+            update(shards)
+            .where(shards.c.id == shard.id)
+            .values(status=Status.FAILED, finished_at=now, last_error=error, **_NO_LEASE)
+        )
+        message = f"shard {shard.number} failed after {shard.attempts} attempts: {error}"
+        _finish_mission(conn, shard.mission_id, Status.FAILED, now, error=message)
+        _cancel_live_shards(conn, shard.mission_id, now)
+
+    # --- worker registry (readiness) ---------------------------------------------------------
+
+    def worker_heartbeat(self, worker_id: str) -> None:
+        now = self.clock()
+        with write_transaction(self.engine) as conn:
+            seen = conn.execute(update(workers).where(workers.c.id == worker_id).values(heartbeat_at=now)).rowcount
+            if not seen:
+                # Rows of workers that died without saying goodbye are dropped after a day.
+                conn.execute(delete(workers).where(workers.c.heartbeat_at < now - dt.timedelta(days=1)))
+                conn.execute(
+                    insert(workers).values(
+                        id=worker_id, hostname=socket.gethostname(), pid=os.getpid(), started_at=now, heartbeat_at=now
+                    )
+                )
+
+    def worker_stopped(self, worker_id: str) -> None:
+        with write_transaction(self.engine) as conn:
+            conn.execute(delete(workers).where(workers.c.id == worker_id))
+
+    def last_worker_heartbeat(self) -> dt.datetime | None:
+        with self.engine.connect() as conn:
+            return conn.execute(select(func.max(workers.c.heartbeat_at))).scalar()
+
+    def ping(self) -> None:
+        with self.engine.connect() as conn:
+            conn.execute(text("SELECT 1"))
+
+
+def _claim_postgresql(conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any]) -> Sequence[Row[Any]]:
+    picked = (
+        select(shards.c.id)
+        .where(shards.c.status == Status.QUEUED, shards.c.available_at <= now)
+        .order_by(shards.c.available_at, shards.c.id)
+        .limit(limit)
+        .with_for_update(skip_locked=True)
+        .cte("picked")
+    )
+    return conn.execute(update(shards).where(shards.c.id == picked.c.id).values(**values).returning(*_CLAIMED)).all()
+
+
+def _claim_sqlite(conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any]) -> Sequence[Row[Any]]:
+    picked = (
+        select(shards.c.id)
+        .where(shards.c.status == Status.QUEUED, shards.c.available_at <= now)
+        .order_by(shards.c.available_at, shards.c.id)
+        .limit(limit)
+    )
+    return conn.execute(update(shards).where(shards.c.id.in_(picked)).values(**values).returning(*_CLAIMED)).all()
+
+
+_CLAIMED = (shards.c.id, shards.c.mission_id, shards.c.number, shards.c.run_start, shards.c.run_stop, shards.c.attempts)
+
+
+def _leased(lease: ShardLease) -> Any:
+    """``UPDATE shards`` restricted to the shard while ``lease`` still holds it."""
+    return update(shards).where(
+        shards.c.id == lease.shard_id, shards.c.status == Status.RUNNING, shards.c.lease_token == lease.token
+    )
+
+
+def _lock_mission(conn: Connection, mission_id: str) -> Status | None:
+    status = conn.execute(select(missions.c.status).where(missions.c.id == mission_id).with_for_update()).scalar()
+    return None if status is None else Status(status)
+
+
+def _finish_mission(
+    conn: Connection, mission_id: str, status: Status, now: dt.datetime, error: str | None = None
+) -> None:
+    conn.execute(
+        update(missions)
+        .where(missions.c.id == mission_id, missions.c.status.in_(LIVE))
+        .values(
+            status=status,
+            error=error,
+            finished_at=now,
+            started_at=func.coalesce(missions.c.started_at, missions.c.created_at),
+        )
+    )
+
+
+def _cancel_live_shards(conn: Connection, mission_id: str, now: dt.datetime) -> None:
+    conn.execute(
+        update(shards)
+        .where(shards.c.mission_id == mission_id, shards.c.status.in_(LIVE))
+        .values(status=Status.CANCELLED, finished_at=now, **_NO_LEASE)
+    )
+
+
+def _read_samples(conn: Connection, mission_id: str) -> list[RunSamples]:
+    rows = conn.execute(
+        select(shards.c.run_start, samples.c.flight_time_min, samples.c.censored)
+        .join(samples, samples.c.shard_id == shards.c.id)
+        .where(shards.c.mission_id == mission_id)
+        .order_by(shards.c.run_start)
+    ).all()
+    return [
+        RunSamples(
+            start=start,
+            flight_time_min=np.frombuffer(minutes, dtype="<f8").astype(np.float64),
+            censored=np.frombuffer(censored, dtype=np.bool_).copy(),
+        )
+        for start, minutes, censored in rows
+    ]

@@ -1,0 +1,102 @@
+"""Service configuration: one settings class read from ``SORTIE_*`` variables and a ``.env`` file.
+
+Validated once at start-up; :func:`load_settings` turns a validation failure into a
+:class:`SettingsError` whose message names the variable, what it must be and what it was.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
+
+ENV_PREFIX = "SORTIE_"
+
+
+def _split_list(value: Any) -> Any:
+    """``"a,b"`` → ``["a", "b"]``; blanks dropped so ``SORTIE_API_KEYS=`` means no keys."""
+    if isinstance(value, str):
+        return [item.strip() for item in value.split(",") if item.strip()]
+    return value
+
+
+class Settings(BaseSettings):
+    """Everything the API, the workers and the CLI service commands read from the environment."""
+
+    model_config = SettingsConfigDict(env_prefix=ENV_PREFIX, env_file=".env", extra="ignore", frozen=True)
+
+    database_url: str = Field(
+        "sqlite:///./sortie.db",
+        description="sqlite:///PATH or postgresql://USER@HOST:PORT/DB (driven by psycopg 3)",
+    )
+    api_keys: Annotated[list[str], NoDecode] = Field(
+        default_factory=list,
+        repr=False,
+        description="comma-separated; when set, POST and DELETE need 'Authorization: Bearer KEY'",
+    )
+    workers: int = Field(2, ge=0, le=64, description="worker processes embedded in `sortie serve`")
+    shard_runs: int = Field(2000, ge=1, le=1_000_000, description="Monte Carlo runs per shard (one unit of work)")
+    lease_s: float = Field(
+        30.0, gt=0.0, le=3600.0, description="a claimed shard not heartbeated this long is re-queued"
+    )
+    heartbeat_s: float = Field(2.0, gt=0.0, le=600.0, description="lease renewal and cancellation-check period")
+    max_attempts: int = Field(3, ge=1, le=100, description="tries per shard before the mission fails")
+    backoff_base_s: float = Field(2.0, ge=0.0, le=3600.0, description="retry delay after attempt k: base * 2**(k-1)")
+    backoff_max_s: float = Field(300.0, ge=0.0, le=86400.0, description="cap of the retry delay")
+    poll_interval_s: float = Field(0.5, gt=0.0, le=60.0, description="idle worker's wait between claims")
+    shutdown_grace_s: float = Field(5.0, ge=0.0, le=600.0, description="time a stopping worker may finish its shard")
+    worker_stale_s: float = Field(30.0, gt=0.0, le=3600.0, description="/readyz wants a worker heartbeat this recent")
+    max_runs_per_request: int = Field(200_000, ge=1, le=1_000_000, description="cap on monte_carlo.runs")
+    max_body_bytes: int = Field(1_048_576, ge=1024, le=64 * 1_048_576, description="larger request bodies get 413")
+    sqlite_busy_timeout_s: float = Field(30.0, gt=0.0, le=600.0, description="wait for the SQLite write lock")
+    migrate_on_start: bool = Field(True, description="apply database migrations when a server or worker starts")
+    cors_origins: Annotated[list[str], NoDecode] = Field(
+        default_factory=list, description="comma-separated origins allowed by CORS; empty = CORS off"
+    )
+
+    _split_api_keys = field_validator("api_keys", "cors_origins", mode="before")(_split_list)
+
+    @field_validator("database_url")
+    @classmethod
+    def _supported_database(cls, value: str) -> str:
+        scheme, sep, rest = value.partition("://")
+        if not sep:
+            raise ValueError("must be a URL such as sqlite:///./sortie.db or postgresql://user@host:5432/db")
+        if scheme in ("postgres", "postgresql", "postgresql+psycopg"):
+            return f"postgresql+psycopg://{rest}"
+        if scheme in ("sqlite", "sqlite+pysqlite"):
+            if rest in ("", "/", "/:memory:") or "mode=memory" in rest:
+                raise ValueError("an in-memory SQLite database cannot be shared by the API and the workers")
+            return value
+        raise ValueError(f"unsupported database {scheme!r}: use sqlite:///PATH or postgresql://…")
+
+    @model_validator(mode="after")
+    def _heartbeat_within_lease(self) -> Settings:
+        if self.heartbeat_s * 2 > self.lease_s:
+            raise ValueError(
+                f"{ENV_PREFIX}HEARTBEAT_S ({self.heartbeat_s:g}) must be at most half of "
+                f"{ENV_PREFIX}LEASE_S ({self.lease_s:g}) so one late heartbeat does not lose a lease"
+            )
+        return self
+
+
+class SettingsError(ValueError):
+    """Invalid configuration, explained one variable per line."""
+
+
+def load_settings(**overrides: Any) -> Settings:
+    """Read and validate the settings (environment, ``.env``, then ``overrides``)."""
+    try:
+        return Settings(**overrides)
+    except ValidationError as err:
+        lines = []
+        for error in err.errors():
+            field = ".".join(str(part) for part in error["loc"])
+            message = error["msg"].removeprefix("Value error, ")
+            if field:
+                secret = field == "api_keys"
+                given = "" if secret or "input" not in error else f" (got {error['input']!r})"
+                message = f"{ENV_PREFIX}{field.upper()}: {message}{given}"
+            lines.append(message)
+        raise SettingsError("invalid configuration:\n  " + "\n  ".join(lines)) from None

@@ -1,0 +1,1 @@
+"""Alembic migrations of the service database (``sortie db upgrade`` applies them)."""

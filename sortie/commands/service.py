@@ -1,0 +1,144 @@
+"""``sortie serve``, ``sortie worker`` and ``sortie db upgrade``: the service processes.
+
+``serve`` runs the API (and the dashboard) with N embedded worker processes; ``worker`` runs
+workers only, to scale out against a shared PostgreSQL; ``db upgrade`` applies migrations.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ipaddress
+import sys
+import threading
+
+from app.settings import Settings, SettingsError, load_settings
+
+#: Exit status for a configuration that cannot be started (nothing is started).
+EXIT_CONFIG = 2
+
+
+def _settings(command: str, **overrides: object) -> Settings | None:
+    try:
+        return load_settings(**overrides)
+    except SettingsError as err:
+        print(f"sortie {command}: {err}", file=sys.stderr)
+        return None
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def serve(args: argparse.Namespace) -> int:
+    overrides = {} if args.workers is None else {"workers": args.workers}
+    settings = _settings("serve", **overrides)
+    if settings is None:
+        return EXIT_CONFIG
+    if not is_loopback(args.host) and not settings.api_keys and not args.insecure:
+        print(
+            f"sortie serve: refusing to listen on {args.host} without API keys: anyone who can reach it "
+            "could submit and cancel missions. Set SORTIE_API_KEYS, or pass --insecure.",
+            file=sys.stderr,
+        )
+        return EXIT_CONFIG
+
+    import uvicorn
+
+    from app.db import create_db_engine, upgrade
+    from app.main import create_app
+    from worker.supervision import Supervisor, configure_logging
+
+    configure_logging()
+    if settings.migrate_on_start:
+        # Before the workers start: they and the API expect the current schema.
+        engine = create_db_engine(settings)
+        upgrade(engine)
+        engine.dispose()
+    supervisor = Supervisor(settings, settings.workers)
+    supervisor.start()
+    try:
+        uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info")
+    finally:
+        supervisor.stop()
+    return 0
+
+
+def work(args: argparse.Namespace) -> int:
+    settings = _settings("worker")
+    if settings is None:
+        return EXIT_CONFIG
+
+    from worker.loop import Worker
+    from worker.supervision import Supervisor, configure_logging, stop_on_signals
+
+    configure_logging()
+    stop = threading.Event()
+    stop_on_signals(stop)
+    if args.concurrency == 1:
+        # One worker: this process computes (a kill reaches the computation itself).
+        Worker(settings, stop).run()
+        return 0
+    supervisor = Supervisor(settings, args.concurrency)
+    supervisor.start()
+    stop.wait()
+    supervisor.stop()
+    return 0
+
+
+def db_upgrade(_args: argparse.Namespace) -> int:
+    settings = _settings("db upgrade")
+    if settings is None:
+        return EXIT_CONFIG
+
+    from app.db import create_db_engine, current_revision, upgrade
+
+    engine = create_db_engine(settings)
+    upgrade(engine)
+    print(f"database at revision {current_revision(engine)}")
+    engine.dispose()
+    return 0
+
+
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1 (got {value})")
+    return value
+
+
+def _count(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more (got {value})")
+    return value
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "serve",
+        help="run the API and dashboard with embedded workers",
+        description="REST API (OpenAPI at /docs), dashboard at /, and N worker processes on SORTIE_DATABASE_URL.",
+    )
+    p.add_argument("--host", default="127.0.0.1", help="interface to listen on (default: loopback only)")
+    p.add_argument("--port", type=int, default=8000)
+    p.add_argument("--workers", type=_count, help="embedded worker processes (default: SORTIE_WORKERS, 2)")
+    p.add_argument("--insecure", action="store_true", help="allow a non-loopback address without SORTIE_API_KEYS")
+    p.set_defaults(handler=serve)
+
+    p = sub.add_parser(
+        "worker",
+        help="run workers only (scale-out)",
+        description="Compute mission shards from the queue on SORTIE_DATABASE_URL until SIGTERM.",
+    )
+    p.add_argument("--concurrency", type=_positive, default=1, help="worker processes (default 1)")
+    p.set_defaults(handler=work)
+
+    p = sub.add_parser("db", help="database maintenance", description="Database maintenance.")
+    db_sub = p.add_subparsers(dest="db_command", required=True, metavar="ACTION")
+    up = db_sub.add_parser("upgrade", help="apply migrations", description="Apply every pending migration.")
+    up.set_defaults(handler=db_upgrade)

@@ -1,0 +1,289 @@
+"""The REST API end to end on both backends: submit, follow, read, list, cancel, health, security."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+from sqlalchemy import text
+
+from app.db import create_db_engine, downgrade
+from app.main import create_app
+from app.queue import MissionQueue
+from app.settings import Settings
+from simcore import montecarlo
+from tests.service.conftest import drain, make_settings, small_request, without_timings
+
+MISSIONS = "/api/v1/missions"
+
+
+def body(runs: int = 10, seed: int = 1, **fields: object) -> dict:
+    return small_request(runs=runs, seed=seed, **fields).model_dump(mode="json")
+
+
+def test_submit_answers_202_with_location_and_links(client: TestClient) -> None:
+    response = client.post(MISSIONS, json=body())
+    assert response.status_code == 202
+    data = response.json()
+    assert data["status"] == "queued"
+    assert response.headers["location"] == f"{MISSIONS}/{data['id']}"
+    assert data["links"] == {
+        "self": f"{MISSIONS}/{data['id']}",
+        "result": f"{MISSIONS}/{data['id']}/result",
+        "samples": f"{MISSIONS}/{data['id']}/samples.csv",
+    }
+
+
+def test_empty_body_is_the_default_case(client: TestClient) -> None:
+    response = client.post(MISSIONS, json={"monte_carlo": {"runs": 3}})
+    assert response.status_code == 202
+    status = client.get(response.headers["location"]).json()
+    assert status["progress"] == {"runs_done": 0, "runs_total": 3, "fraction": 0.0}
+
+
+def test_status_shows_progress_timestamps_and_the_finished_state(client: TestClient, settings: Settings) -> None:
+    mission_id = client.post(MISSIONS, json=body(runs=10)).json()["id"]
+    queued = client.get(f"{MISSIONS}/{mission_id}").json()
+    assert (queued["status"], queued["shards"], queued["started_at"], queued["error"]) == ("queued", 3, None, None)
+    assert drain(settings) == 3
+    done = client.get(f"{MISSIONS}/{mission_id}").json()
+    assert done["status"] == "succeeded"
+    assert done["progress"] == {"runs_done": 10, "runs_total": 10, "fraction": 1.0}
+    assert done["created_at"] <= done["started_at"] <= done["finished_at"]
+
+
+def test_result_and_samples_equal_one_uninterrupted_simulation(client: TestClient, settings: Settings) -> None:
+    request = small_request(runs=10, clouds={"enabled": True})
+    mission_id = client.post(MISSIONS, json=request.model_dump(mode="json")).json()["id"]
+    assert client.get(f"{MISSIONS}/{mission_id}/result").status_code == 409
+    assert client.get(f"{MISSIONS}/{mission_id}/samples.csv").status_code == 409
+    drain(settings)
+
+    result = client.get(f"{MISSIONS}/{mission_id}/result")
+    assert result.status_code == 200
+    assert without_timings(result.json()) == without_timings(montecarlo.simulate(request).model_dump(mode="json"))
+
+    csv_response = client.get(f"{MISSIONS}/{mission_id}/samples.csv")
+    assert csv_response.headers["content-type"].startswith("text/csv")
+    rows = list(csv.DictReader(io.StringIO(csv_response.text)))
+    expected = montecarlo.simulate_runs(request, 0, 10)
+    assert [int(r["run"]) for r in rows] == list(range(10))
+    np.testing.assert_array_equal([float(r["flight_time_min"]) for r in rows], expected.flight_time_min)
+    np.testing.assert_array_equal([r["censored"] == "1" for r in rows], expected.censored)
+
+
+def test_identical_request_is_answered_from_the_stored_result(client: TestClient, settings: Settings) -> None:
+    first = client.post(MISSIONS, json=body(runs=5, label="a")).json()["id"]
+    live = client.post(MISSIONS, json=body(runs=5, label="b"))
+    assert (live.status_code, live.json()["id"], live.json()["status"]) == (202, first, "queued")
+    drain(settings)
+    again = client.post(MISSIONS, json=body(runs=5))
+    assert (again.status_code, again.json()["id"], again.json()["status"]) == (200, first, "succeeded")
+    assert again.headers["location"] == f"{MISSIONS}/{first}"
+    assert drain(settings) == 0  # nothing was queued for it
+
+
+def test_unknown_mission_is_404(client: TestClient) -> None:
+    for path in ("", "/result", "/samples.csv"):
+        assert client.get(f"{MISSIONS}/nope{path}").status_code == 404
+    assert client.delete(f"{MISSIONS}/nope").status_code == 404
+
+
+def test_cancel(client: TestClient, settings: Settings) -> None:
+    mission_id = client.post(MISSIONS, json=body()).json()["id"]
+    cancelled = client.delete(f"{MISSIONS}/{mission_id}")
+    assert cancelled.status_code == 200
+    assert cancelled.json()["status"] == "cancelled"
+    assert client.delete(f"{MISSIONS}/{mission_id}").status_code == 200
+    assert drain(settings) == 0
+    result = client.get(f"{MISSIONS}/{mission_id}/result")
+    assert (result.status_code, result.json()["detail"]) == (409, "the mission was cancelled")
+
+    finished = client.post(MISSIONS, json=body(runs=2)).json()["id"]
+    drain(settings)
+    assert client.delete(f"{MISSIONS}/{finished}").status_code == 409
+
+
+def test_list_is_newest_first_filtered_and_paginated(client: TestClient, settings: Settings) -> None:
+    ids = [client.post(MISSIONS, json=body(runs=2, seed=seed)).json()["id"] for seed in range(5)]
+    client.delete(f"{MISSIONS}/{ids[1]}")
+    seen, cursor = [], None
+    while True:
+        params = {"limit": 2} | ({"cursor": cursor} if cursor else {})
+        page = client.get(MISSIONS, params=params).json()
+        assert len(page["items"]) <= 2
+        seen += [item["id"] for item in page["items"]]
+        cursor = page["next_cursor"]
+        if cursor is None:
+            break
+    assert seen == ids[::-1]
+    cancelled = client.get(MISSIONS, params={"status": "cancelled"}).json()
+    assert [item["id"] for item in cancelled["items"]] == [ids[1]]
+    assert cancelled["next_cursor"] is None
+
+
+@pytest.mark.parametrize(
+    ("params", "loc"),
+    [
+        ({"cursor": "not-a-cursor"}, ["query", "cursor"]),
+        ({"limit": 0}, ["query", "limit"]),
+        ({"limit": 501}, ["query", "limit"]),
+        ({"status": "sleeping"}, ["query", "status"]),
+    ],
+)
+def test_bad_list_parameters_are_422(client: TestClient, params: dict, loc: list[str]) -> None:
+    response = client.get(MISSIONS, params=params)
+    assert response.status_code == 422
+    assert [error["loc"] for error in response.json()["detail"]] == [loc]
+
+
+def test_healthz_and_readyz(client: TestClient, settings: Settings) -> None:
+    assert client.get("/healthz").json() == {"status": "ok"}
+    not_ready = client.get("/readyz")
+    assert not_ready.status_code == 503
+    assert not_ready.json()["checks"] == {"database": True, "migrations": True, "workers": False}
+
+    queue: MissionQueue = client.app.state.queue
+    queue.worker_heartbeat("w1")
+    ready = client.get("/readyz")
+    assert (ready.status_code, ready.json()["status"]) == (200, "ready")
+
+    downgrade(queue.engine, "base")
+    stale = client.get("/readyz")
+    assert stale.status_code == 503
+    assert stale.json()["checks"]["migrations"] is False
+
+
+def test_readyz_wants_a_recent_worker_heartbeat(settings: Settings) -> None:
+    from tests.service.conftest import FakeClock
+
+    with TestClient(create_app(settings)) as client:
+        clock = FakeClock()
+        clock.now = clock.now.replace(year=2000)  # a heartbeat from long ago
+        MissionQueue(client.app.state.queue.engine, settings, clock=clock).worker_heartbeat("old")
+        response = client.get("/readyz")
+        assert response.status_code == 503
+        assert response.json()["checks"]["workers"] is False
+
+
+def test_dashboard_placeholder_at_root(client: TestClient) -> None:
+    response = client.get("/")
+    assert response.status_code == 200
+    assert response.headers["content-type"].startswith("text/html")
+    assert 'href="/docs"' in response.text
+
+
+def test_openapi_documents_every_route_with_its_response_model(client: TestClient) -> None:
+    schema = client.get("/openapi.json").json()
+    paths = schema["paths"]
+    assert set(paths) == {
+        "/api/v1/missions",
+        "/api/v1/missions/{mission_id}",
+        "/api/v1/missions/{mission_id}/result",
+        "/api/v1/missions/{mission_id}/samples.csv",
+        "/healthz",
+        "/readyz",
+    }
+    refs = {
+        ("post", "/api/v1/missions", "202"): "MissionAccepted",
+        ("get", "/api/v1/missions", "200"): "MissionPage",
+        ("get", "/api/v1/missions/{mission_id}", "200"): "MissionStatus",
+        ("delete", "/api/v1/missions/{mission_id}", "200"): "MissionStatus",
+        ("get", "/api/v1/missions/{mission_id}/result", "200"): "MissionResult",
+        ("get", "/readyz", "200"): "Readiness",
+        ("get", "/healthz", "200"): "Health",
+    }
+    for (method, path, code), model in refs.items():
+        content = paths[path][method]["responses"][code]["content"]["application/json"]
+        assert content["schema"]["$ref"].endswith(f"/{model}")
+    assert "text/csv" in paths["/api/v1/missions/{mission_id}/samples.csv"]["get"]["responses"]["200"]["content"]
+    request_schema = paths["/api/v1/missions"]["post"]["requestBody"]["content"]["application/json"]["schema"]
+    assert request_schema["$ref"].endswith("/MissionRequest")
+    assert client.get("/docs").status_code == 200
+
+
+def test_server_errors_are_generic(settings: Settings) -> None:
+    with TestClient(create_app(settings), raise_server_exceptions=False) as client:
+        with client.app.state.queue.engine.begin() as conn:
+            conn.execute(text("DROP TABLE results"))
+            conn.execute(text("DROP TABLE samples"))
+            conn.execute(text("DROP TABLE shards"))
+        response = client.get(MISSIONS)
+    assert response.status_code == 500
+    assert response.json() == {"detail": "internal server error"}
+    assert "shards" not in response.text and "Traceback" not in response.text
+
+
+def test_cors_is_off_unless_origins_are_configured(database_url: str) -> None:
+    preflight = {"Origin": "https://example.org", "Access-Control-Request-Method": "POST"}
+    with TestClient(create_app(make_settings(database_url))) as client:
+        assert "access-control-allow-origin" not in client.options(MISSIONS, headers=preflight).headers
+    allowed = make_settings(database_url, cors_origins=["https://example.org"])
+    with TestClient(create_app(allowed)) as client:
+        response = client.options(MISSIONS, headers=preflight)
+        assert response.headers["access-control-allow-origin"] == "https://example.org"
+
+
+class TestApiKeys:
+    @pytest.fixture
+    def client(self, database_url: str):
+        settings = make_settings(database_url, api_keys=["k-one", "k-two"])
+        with TestClient(create_app(settings)) as client:
+            yield client
+
+    @pytest.mark.parametrize("headers", [{}, {"Authorization": "Bearer wrong"}, {"Authorization": "Basic k-one"}])
+    def test_writes_without_a_valid_key_are_401(self, client: TestClient, headers: dict) -> None:
+        response = client.post(MISSIONS, json=body(), headers=headers)
+        assert response.status_code == 401
+        assert response.headers["www-authenticate"] == "Bearer"
+        assert client.delete(f"{MISSIONS}/any", headers=headers).status_code == 401
+        assert client.get(MISSIONS).json()["items"] == []  # nothing was queued
+
+    def test_any_configured_key_may_write_and_reads_need_none(self, client: TestClient) -> None:
+        created = client.post(MISSIONS, json=body(), headers={"Authorization": "Bearer k-two"})
+        assert created.status_code == 202
+        assert client.get(created.headers["location"]).status_code == 200
+        deleted = client.delete(created.headers["location"], headers={"Authorization": "Bearer k-one"})
+        assert deleted.status_code == 200
+
+
+def test_oversize_body_is_413(database_url: str) -> None:
+    settings = make_settings(database_url, max_body_bytes=2048)
+    big = body(label="x" * 400) | {"mission": {"trajectory": "waypoints", "waypoints_ne_m": [[i, i] for i in range(300)]}}
+    with TestClient(create_app(settings)) as client:
+        declared = client.post(MISSIONS, json=big)
+        assert declared.status_code == 413
+        assert declared.json() == {"detail": "request body larger than 2048 bytes"}
+
+        def chunks():  # no Content-Length: the limit applies to what is streamed
+            payload = str(big).encode()
+            for start in range(0, len(payload), 512):
+                yield payload[start : start + 512]
+
+        streamed = client.post(MISSIONS, content=chunks(), headers={"Content-Type": "application/json"})
+        assert streamed.status_code == 413
+        assert client.post(MISSIONS, json=body()).status_code == 202
+
+
+def test_runs_cap_of_the_server_names_the_field(database_url: str) -> None:
+    with TestClient(create_app(make_settings(database_url, max_runs_per_request=50))) as client:
+        response = client.post(MISSIONS, json={"monte_carlo": {"runs": 51}})
+        assert response.status_code == 422
+        (error,) = response.json()["detail"]
+        assert error["loc"] == ["body", "monte_carlo", "runs"]
+        assert "50" in error["msg"]
+        assert client.post(MISSIONS, json={"monte_carlo": {"runs": 50}}).status_code == 202
+
+
+def test_database_is_migrated_on_start(database_url: str) -> None:
+    settings = make_settings(database_url)
+    with TestClient(create_app(settings)) as client:
+        assert client.get(MISSIONS).status_code == 200
+    engine = create_db_engine(settings)
+    from app.db import current_revision, head_revision
+
+    assert current_revision(engine) == head_revision()
+    engine.dispose()

@@ -1,0 +1,334 @@
+"""The queue contract, run against SQLite and PostgreSQL alike.
+
+Claims, leases and their expiry, retries with backoff, cancellation, dedupe, the database's
+own guards (CHECK constraints, the partial unique index) and concurrent claimers. The clock is
+moved by hand, so nothing here sleeps.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import threading
+import uuid
+from collections import Counter
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+from sqlalchemy import Engine, func, insert, select, update
+from sqlalchemy.exc import IntegrityError
+
+from app.models import Status, missions, samples, shards
+from app.queue import Completion, MissionQueue, ShardLease, shard_bounds, utc_now
+from app.settings import Settings
+from simcore import montecarlo
+from tests.service.conftest import FakeClock, small_request, without_timings
+
+
+def compute(lease: ShardLease) -> montecarlo.RunSamples:
+    return montecarlo.simulate_runs(lease.request, lease.run_start, lease.run_stop)
+
+
+def shard_rows(engine: Engine, mission_id: str) -> list:
+    with engine.connect() as conn:
+        return conn.execute(select(shards).where(shards.c.mission_id == mission_id).order_by(shards.c.number)).all()
+
+
+def test_shard_bounds_cover_every_run_once() -> None:
+    assert shard_bounds(10, 4) == [(0, 4), (4, 8), (8, 10)]
+    assert shard_bounds(8, 4) == [(0, 4), (4, 8)]
+    assert shard_bounds(1, 2000) == [(0, 1)]
+
+
+def test_submit_splits_into_shards_and_queues(queue: MissionQueue, engine: Engine) -> None:
+    submission = queue.submit(small_request(runs=10))
+    assert submission.created
+    view = submission.mission
+    assert (view.status, view.runs_total, view.runs_done, view.shards_total) == (Status.QUEUED, 10, 0, 3)
+    rows = shard_rows(engine, view.id)
+    assert [(r.run_start, r.run_stop, r.status, r.attempts) for r in rows] == [
+        (0, 4, "queued", 0),
+        (4, 8, "queued", 0),
+        (8, 10, "queued", 0),
+    ]
+
+
+def test_claim_leases_oldest_first_and_marks_mission_running(queue: MissionQueue, clock: FakeClock) -> None:
+    first = queue.submit(small_request(runs=8, seed=1)).mission
+    clock.advance(1)
+    second = queue.submit(small_request(runs=8, seed=2)).mission
+
+    leases = queue.claim("w1", limit=3)
+    assert [(lease.mission_id, lease.number) for lease in leases] == [(first.id, 0), (first.id, 1), (second.id, 0)]
+    assert all(lease.attempt == 1 for lease in leases)
+    assert leases[0].request == small_request(runs=8, seed=1)
+    assert queue.get(first.id).status is Status.RUNNING
+    assert queue.get(first.id).started_at == clock.now
+    assert queue.claim("w2", limit=5)[0].number == 1  # the one shard left
+    assert queue.claim("w2") == []
+
+
+def test_claim_of_empty_queue_returns_nothing(queue: MissionQueue) -> None:
+    assert queue.claim("w1", limit=4) == []
+
+
+def test_heartbeat_records_progress_and_keeps_the_lease(
+    queue: MissionQueue, clock: FakeClock, settings: Settings, engine: Engine
+) -> None:
+    mission = queue.submit(small_request(runs=4)).mission
+    (lease,) = queue.claim("w1")
+    clock.advance(settings.lease_s * 0.75)
+    assert queue.heartbeat(lease, runs_done=3)
+    assert queue.get(mission.id).runs_done == 3
+    clock.advance(settings.lease_s * 0.75)  # 1.5 leases since the claim, 0.75 since the heartbeat
+    assert queue.reap_expired() == 0
+    assert shard_rows(engine, mission.id)[0].status == "running"
+
+
+def test_stale_lease_is_requeued_as_a_failed_attempt(
+    queue: MissionQueue, clock: FakeClock, settings: Settings, engine: Engine
+) -> None:
+    mission = queue.submit(small_request(runs=4)).mission
+    (lease,) = queue.claim("w1")
+    queue.heartbeat(lease, runs_done=2)
+    clock.advance(settings.lease_s + 0.001)
+    assert queue.reap_expired() == 1
+    (row,) = shard_rows(engine, mission.id)
+    assert (row.status, row.attempts, row.runs_done, row.lease_token) == ("queued", 1, 0, None)
+    assert "lease expired" in row.last_error
+    assert not queue.heartbeat(lease, runs_done=3)  # the old holder learns it lost the shard
+
+    (again,) = queue.claim("w2")
+    assert (again.shard_id, again.attempt) == (lease.shard_id, 2)
+    assert queue.complete(lease, compute(lease), compute_s=0.1) is Completion.LOST
+    assert queue.complete(again, compute(again), compute_s=0.1) is Completion.MISSION_DONE
+
+
+def test_failed_attempts_back_off_exponentially_then_fail_the_mission(
+    make_queue: Callable[..., MissionQueue], engine: Engine, clock: FakeClock
+) -> None:
+    queue = make_queue(max_attempts=3, backoff_base_s=10.0, backoff_max_s=25.0)
+    mission = queue.submit(small_request(runs=8)).mission
+
+    (lease,) = queue.claim("w1")
+    queue.fail(lease, "RuntimeError: first")
+    # Attempt 1 failed: the shard waits base * 2**0 = 10 s; the other shard is unaffected.
+    assert [lease.number for lease in queue.claim("w1", limit=5)] == [1]
+    clock.advance(9.9)
+    assert queue.claim("w1") == []
+    clock.advance(0.2)
+    (lease,) = queue.claim("w1")
+    assert lease.attempt == 2
+    queue.fail(lease, "RuntimeError: second")
+    clock.advance(19.9)  # attempt 2 waits base * 2**1 = 20 s
+    assert queue.claim("w1") == []
+    clock.advance(0.2)
+    (lease,) = queue.claim("w1")
+    assert lease.attempt == 3
+    assert queue.backoff_s(3) == 25.0  # capped by backoff_max_s
+    queue.fail(lease, "RuntimeError: third")
+
+    view = queue.get(mission.id)
+    assert view.status is Status.FAILED
+    assert view.error == "shard 0 failed after 3 attempts: RuntimeError: third"
+    assert view.finished_at == clock.now
+    assert [r.status for r in shard_rows(engine, mission.id)] == ["failed", "cancelled"]
+    clock.advance(1000)
+    assert queue.claim("w1") == []
+
+
+def test_lease_expiry_on_the_last_attempt_fails_the_mission(
+    make_queue: Callable[..., MissionQueue], clock: FakeClock
+) -> None:
+    queue = make_queue(max_attempts=1)
+    mission = queue.submit(small_request(runs=4)).mission
+    queue.claim("w1")
+    clock.advance(queue.settings.lease_s + 1)
+    assert queue.reap_expired() == 1
+    view = queue.get(mission.id)
+    assert view.status is Status.FAILED
+    assert "lease expired" in view.error
+
+
+def test_release_gives_the_shard_back_without_counting_an_attempt(queue: MissionQueue, engine: Engine) -> None:
+    mission = queue.submit(small_request(runs=4)).mission
+    (lease,) = queue.claim("w1")
+    assert queue.release(lease)
+    (row,) = shard_rows(engine, mission.id)
+    assert (row.status, row.attempts) == ("queued", 0)
+    assert queue.claim("w2")[0].attempt == 1
+    assert not queue.release(lease)  # a released lease is spent
+
+
+def test_cancel_stops_queued_and_running_shards(queue: MissionQueue, engine: Engine, clock: FakeClock) -> None:
+    mission = queue.submit(small_request(runs=8)).mission
+    (running,) = queue.claim("w1")
+    clock.advance(1)
+    view = queue.cancel(mission.id)
+    assert (view.status, view.finished_at) == (Status.CANCELLED, clock.now)
+    assert [r.status for r in shard_rows(engine, mission.id)] == ["cancelled", "cancelled"]
+    assert queue.claim("w2") == []
+    # The worker of the running shard finds out at its next heartbeat, and can write nothing.
+    assert not queue.heartbeat(running, runs_done=1)
+    assert queue.complete(running, compute(running), compute_s=0.1) is Completion.LOST
+    with engine.connect() as conn:
+        assert conn.execute(select(func.count()).select_from(samples)).scalar_one() == 0
+    assert queue.cancel(mission.id).status is Status.CANCELLED  # idempotent
+
+
+def test_cancel_leaves_finished_missions_alone(queue: MissionQueue) -> None:
+    mission = queue.submit(small_request(runs=3)).mission
+    (lease,) = queue.claim("w1")
+    queue.complete(lease, compute(lease), compute_s=0.1)
+    assert queue.cancel(mission.id).status is Status.SUCCEEDED
+
+
+def test_identical_requests_share_one_mission(queue: MissionQueue) -> None:
+    first = queue.submit(small_request(runs=3, label="first"))
+    again = queue.submit(small_request(runs=3, label="same request, other label"))
+    assert not again.created
+    assert again.mission.id == first.mission.id
+    assert queue.submit(small_request(runs=3, seed=2)).mission.id != first.mission.id
+
+    (lease,) = queue.claim("w1", limit=1)
+    assert queue.submit(small_request(runs=3)).mission.id == first.mission.id  # live (running)
+    queue.complete(lease, compute(lease), compute_s=0.1)
+    finished = queue.submit(small_request(runs=3))
+    assert (finished.mission.id, finished.mission.status, finished.created) == (
+        first.mission.id,
+        Status.SUCCEEDED,
+        False,
+    )
+
+
+def test_a_cancelled_request_can_be_submitted_again(queue: MissionQueue) -> None:
+    first = queue.submit(small_request(runs=3)).mission
+    queue.cancel(first.id)
+    second = queue.submit(small_request(runs=3))
+    assert second.created
+    assert second.mission.id != first.id
+
+
+def test_partial_unique_index_admits_one_live_mission_per_hash(engine: Engine, queue: MissionQueue) -> None:
+    live = queue.submit(small_request(runs=3)).mission
+    row = {
+        "request_hash": live.request_hash,
+        "model_version": "x",
+        "request": {},
+        "status": "queued",
+        "runs_total": 3,
+        "created_at": dt.datetime.now(dt.UTC),
+    }
+    with pytest.raises(IntegrityError), engine.begin() as conn:
+        conn.execute(insert(missions).values(id=uuid.uuid4().hex, **row))
+    queue.cancel(live.id)
+    with engine.begin() as conn:  # a finished mission no longer blocks the hash
+        conn.execute(insert(missions).values(id=uuid.uuid4().hex, **row))
+
+
+@pytest.mark.parametrize(
+    ("table", "change"),
+    [
+        ("shards", {"status": "running"}),  # running without a lease
+        ("shards", {"status": "bogus"}),
+        ("shards", {"status": "succeeded", "finished_at": dt.datetime(2026, 1, 1, tzinfo=dt.UTC)}),  # runs missing
+        ("shards", {"runs_done": 99}),
+        ("missions", {"status": "failed", "finished_at": dt.datetime(2026, 1, 1, tzinfo=dt.UTC)}),  # no error
+        ("missions", {"status": "succeeded"}),  # finished without finished_at
+    ],
+)
+def test_check_constraints_reject_inconsistent_states(
+    engine: Engine, queue: MissionQueue, table: str, change: dict
+) -> None:
+    mission = queue.submit(small_request(runs=4)).mission
+    target = {"shards": shards, "missions": missions}[table]
+    key = target.c.mission_id if table == "shards" else target.c.id
+    with pytest.raises(IntegrityError), engine.begin() as conn:
+        conn.execute(update(target).where(key == mission.id).values(**change))
+
+
+def test_concurrent_identical_submissions_create_one_mission(queue: MissionQueue) -> None:
+    request = small_request(runs=5)
+    ids: list[str] = []
+    barrier = threading.Barrier(8)
+
+    def submit() -> None:
+        barrier.wait()
+        ids.append(queue.submit(request).mission.id)
+
+    threads = [threading.Thread(target=submit) for _ in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert len(ids) == 8
+    assert len(set(ids)) == 1
+
+
+def test_eight_concurrent_claimers_complete_every_shard_exactly_once(
+    make_queue: Callable[..., MissionQueue], engine: Engine
+) -> None:
+    queue = make_queue(shard_runs=1, clock=utc_now)
+    requests = [small_request(runs=12, seed=seed) for seed in range(4)]
+    # Real engine output, computed once per mission and sliced per shard (any split gives the same runs).
+    whole = {}
+    for request in requests:
+        whole[queue.submit(request).mission.id] = montecarlo.simulate_runs(request, 0, 12)
+    claimed: list[int] = []
+    outcomes: Counter[Completion] = Counter()
+    lock = threading.Lock()
+    barrier = threading.Barrier(8)
+
+    def work(worker: str) -> None:
+        barrier.wait()
+        while leases := queue.claim(worker, limit=2):
+            for lease in leases:
+                full = whole[lease.mission_id]
+                part = montecarlo.RunSamples(
+                    start=lease.run_start,
+                    flight_time_min=full.flight_time_min[lease.run_start : lease.run_stop],
+                    censored=full.censored[lease.run_start : lease.run_stop],
+                )
+                outcome = queue.complete(lease, part, compute_s=0.0)
+                with lock:
+                    claimed.append(lease.shard_id)
+                    outcomes[outcome] += 1
+
+    threads = [threading.Thread(target=work, args=(f"w{i}",)) for i in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+
+    assert len(claimed) == 48
+    assert len(set(claimed)) == 48  # no shard handed out twice
+    assert outcomes == {Completion.SHARD_DONE: 44, Completion.MISSION_DONE: 4}
+    with engine.connect() as conn:
+        assert conn.execute(select(func.count()).select_from(samples)).scalar_one() == 48
+        assert set(conn.execute(select(shards.c.attempts)).scalars()) == {1}
+    for mission_id, full in whole.items():
+        assert queue.get(mission_id).status is Status.SUCCEEDED
+        merged = montecarlo.concatenate(queue.samples(mission_id))
+        np.testing.assert_array_equal(merged.flight_time_min, full.flight_time_min)
+
+
+def test_merged_result_is_identical_to_one_simulate_call(queue: MissionQueue) -> None:
+    request = small_request(runs=10, clouds={"enabled": True})
+    mission = queue.submit(request).mission
+    leases = queue.claim("w1", limit=10)
+    # Complete the shards out of order: the merge orders them by run.
+    outcomes = [queue.complete(lease, compute(lease), compute_s=0.5) for lease in reversed(leases)]
+    assert outcomes == [Completion.SHARD_DONE, Completion.SHARD_DONE, Completion.MISSION_DONE]
+    stored = queue.result(mission.id)
+    expected = montecarlo.simulate(request).model_dump(mode="json")
+    assert without_timings(stored) == without_timings(expected)
+    assert stored["timings_s"]["simulate"] == pytest.approx(1.5)
+    view = queue.get(mission.id)
+    assert (view.status, view.runs_done) == (Status.SUCCEEDED, 10)
+
+
+def test_complete_rejects_samples_of_other_runs(queue: MissionQueue) -> None:
+    queue.submit(small_request(runs=8))
+    first, second = queue.claim("w1", limit=2)
+    with pytest.raises(ValueError, match="not the lease"):
+        queue.complete(first, compute(second), compute_s=0.1)

@@ -1,0 +1,1 @@
+"""Workers that compute mission shards from the queue, and the supervision of their processes."""

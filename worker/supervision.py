@@ -1,0 +1,99 @@
+"""Worker processes: spawn N, restart any that die, stop them gracefully on request.
+
+Used by ``sortie serve`` (workers next to the API) and ``sortie worker --concurrency N``.
+Processes are spawned, not forked: the parent may already run threads (the API server), and
+forking a threaded process can copy held locks into the child.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import signal
+import threading
+import time
+from multiprocessing.process import BaseProcess
+from typing import Any
+
+from app.settings import Settings
+from worker.loop import StopSignal, Worker
+
+log = logging.getLogger(__name__)
+
+#: A worker that dies sooner than this after starting is restarted only after this long, so a
+#: broken configuration does not become a tight restart loop.
+RESTART_DELAY_S = 5.0
+
+#: Time given to a process past its shutdown grace period before it is killed.
+STOP_MARGIN_S = 10.0
+
+
+def configure_logging() -> None:
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(processName)s %(name)s: %(message)s")
+
+
+def stop_on_signals(stop: StopSignal) -> None:
+    """SIGTERM and SIGINT ask the current process to stop gracefully."""
+
+    def _handler(_signum: int, _frame: Any) -> None:
+        stop.set()
+
+    signal.signal(signal.SIGTERM, _handler)
+    signal.signal(signal.SIGINT, _handler)
+
+
+def worker_process_main(settings: Settings, stop: StopSignal) -> None:
+    """Entry point of a spawned worker process; it also stops when its parent disappears."""
+    configure_logging()
+    stop_on_signals(stop)
+    parent = multiprocessing.parent_process()
+    Worker(settings, stop, parent_alive=parent.is_alive if parent is not None else lambda: True).run()
+
+
+class Supervisor:
+    """Keeps ``processes`` worker processes running until :meth:`stop`."""
+
+    def __init__(self, settings: Settings, processes: int) -> None:
+        self.settings = settings
+        self.processes = processes
+        self._context = multiprocessing.get_context("spawn")
+        self._stop = self._context.Event()
+        self._children: list[tuple[BaseProcess, float]] = []
+        self._monitor = threading.Thread(target=self._watch, name="worker-supervisor", daemon=True)
+
+    def start(self) -> None:
+        self._children = [self._spawn(number) for number in range(self.processes)]
+        self._monitor.start()
+
+    def _spawn(self, number: int) -> tuple[BaseProcess, float]:
+        process = self._context.Process(
+            target=worker_process_main, args=(self.settings, self._stop), name=f"sortie-worker-{number}"
+        )
+        process.start()
+        return process, time.monotonic()
+
+    def _watch(self) -> None:
+        while not self._stop.wait(1.0):
+            for number, (process, started) in enumerate(self._children):
+                if process.is_alive() or self._stop.is_set():
+                    continue
+                if time.monotonic() - started < RESTART_DELAY_S:
+                    continue
+                log.warning("worker process %s exited with %s; restarting", process.name, process.exitcode)
+                self._children[number] = self._spawn(number)
+
+    def pids(self) -> list[int]:
+        return [process.pid for process, _ in self._children if process.pid is not None]
+
+    def stop(self) -> None:
+        """Ask every worker to stop, wait for them to finish or release their shards, then reap them."""
+        self._stop.set()
+        if self._monitor.is_alive():
+            self._monitor.join()
+        deadline = time.monotonic() + self.settings.shutdown_grace_s + STOP_MARGIN_S
+        for process, _ in self._children:
+            process.join(max(0.0, deadline - time.monotonic()))
+            if process.is_alive():
+                log.warning("worker process %s did not stop in time; killing it", process.name)
+                process.kill()
+                process.join()
