@@ -1,0 +1,169 @@
+"""Fixed-pitch propeller and electric drive: thrust, shaft power and the electrical power drawn.
+
+MODEL.md §1. With n = ω/60 [rev s-1], J = V/(n D) and β_p = k_p/D:
+
+    T   = ρ n² D⁴ C_T(J, β_p)
+    P_P = ρ n³ D⁵ C_P(J, β_p) / (η_motor η_ESC)
+
+C_T and C_P are the polynomial regressions of Budinger et al. (2020), "Scaling laws and
+regression models for the design of propellers", with coefficients from the aircraft record.
+Outside the fitted range they can turn negative (windmilling); they are clamped at 0 and every
+clamp is reported. Beyond ``advance_ratio_max`` (an idling propeller) the regressions are
+evaluated at that bound, where the record's coefficients are negative and clamp to 0: the cubic
+term would otherwise turn them positive again far outside the data.
+
+The scalar kernels are ``register_jitable`` so that the 6-DoF integrator can call them.
+"""
+
+from __future__ import annotations
+
+import warnings as _warnings
+
+import numpy as np
+from numba.extending import register_jitable
+from numpy.typing import ArrayLike
+
+from simcore.aircraft.model import Propeller, PropellerRegression
+
+#: A float or an array of floats: the kernels serve scalars under numba and arrays from Python.
+FloatArray = float | np.ndarray
+
+#: Rotational speed below which the propeller is stopped: J is not evaluated, T = P = 0 [rev s-1].
+_STOPPED_REV_S = 1e-9
+
+
+class PropellerRangeWarning(UserWarning):
+    """A propeller coefficient was clamped at 0 outside the regression's range."""
+
+
+def regression_vector(regression: PropellerRegression) -> np.ndarray:
+    """The nine coefficients in the order used by :func:`regression_value`."""
+    r = regression
+    return np.array([r.c0, r.j, r.j2, r.j3, r.beta, r.beta2, r.beta3, r.beta_j, r.beta_j2])
+
+
+@register_jitable
+def regression_value(c: np.ndarray, J: FloatArray, beta: FloatArray) -> FloatArray:
+    """C(J, β) = c0 + j J + j2 J² + j3 J³ + beta β + beta2 β² + beta3 β³ + beta_j β J + beta_j2 β J²."""
+    return (
+        c[0]
+        + J * (c[1] + J * (c[2] + J * c[3]))
+        + beta * (c[4] + beta * (c[5] + beta * c[6]))
+        + beta * J * (c[7] + J * c[8])
+    )
+
+
+@register_jitable
+def advance_ratio(airspeed_ms: FloatArray, rev_s: FloatArray, diameter_m: float) -> FloatArray:
+    """J = V/(n D); a stopped propeller gets a finite stand-in (its thrust and power are 0 anyway)."""
+    return airspeed_ms / (np.maximum(rev_s, _STOPPED_REV_S) * diameter_m)
+
+
+@register_jitable
+def unclamped_coefficients(
+    J: FloatArray, beta: FloatArray, thrust_c: np.ndarray, power_c: np.ndarray, j_max: float
+) -> tuple[FloatArray, FloatArray]:
+    """C_T and C_P from the regressions, J limited to ``j_max``, before clamping."""
+    Jc = np.minimum(J, j_max)
+    return regression_value(thrust_c, Jc, beta), regression_value(power_c, Jc, beta)
+
+
+def propeller_coefficients(
+    J: ArrayLike, beta_p: ArrayLike, prop: Propeller, warnings: list[str] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Thrust and power coefficients C_T(J, β_p), C_P(J, β_p), clamped at ≥ 0. MODEL.md §1.
+
+    Parameters
+    ----------
+    J : array_like
+        Advance ratio V/(n D) [-].
+    beta_p : array_like
+        Pitch-to-diameter ratio k_p/D [-].
+    prop : Propeller
+        Supplies the regression coefficients and the range bound ``advance_ratio_max``.
+    warnings : list of str, optional
+        Receives one message per clamped coefficient. Without it a :class:`PropellerRangeWarning`
+        is issued instead: a clamp is never silent.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        (C_T, C_P) [-].
+    """
+    c_t, c_p = unclamped_coefficients(
+        np.asarray(J, dtype=float),
+        np.asarray(beta_p, dtype=float),
+        regression_vector(prop.thrust),
+        regression_vector(prop.power),
+        prop.advance_ratio_max,
+    )
+    messages = []
+    for name, value in (("C_T", c_t), ("C_P", c_p)):
+        negative = np.asarray(value < 0.0)
+        if negative.any():
+            j_at = np.broadcast_to(np.asarray(J, dtype=float), negative.shape)[negative]
+            messages.append(
+                f"propeller {name} < 0 clamped to 0 at {int(negative.sum())} point(s), "
+                f"J = {j_at.min():.3f}…{j_at.max():.3f} (outside the regression's range)"
+            )
+    if messages:
+        if warnings is None:
+            for message in messages:
+                _warnings.warn(message, PropellerRangeWarning, stacklevel=2)
+        else:
+            warnings.extend(messages)
+    return np.maximum(c_t, 0.0), np.maximum(c_p, 0.0)
+
+
+def _coefficients_at(
+    rho_kgm3: ArrayLike, rpm: ArrayLike, airspeed_ms: ArrayLike, prop: Propeller, warnings: list[str] | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    rev_s = np.asarray(rpm, dtype=float) / 60.0
+    J = advance_ratio(np.asarray(airspeed_ms, dtype=float), rev_s, prop.diameter_m)
+    running = rev_s > _STOPPED_REV_S
+    # A stopped propeller's stand-in J is not a clamp worth reporting.
+    c_t, c_p = propeller_coefficients(np.where(running, J, 0.0), prop.pitch_ratio, prop, warnings)
+    return rev_s, np.where(running, c_t, 0.0), np.where(running, c_p, 0.0)
+
+
+def thrust_n(
+    rho_kgm3: ArrayLike, rpm: ArrayLike, airspeed_ms: ArrayLike, prop: Propeller, warnings: list[str] | None = None
+) -> np.ndarray:
+    """Propeller thrust T = ρ n² D⁴ C_T(J, β_p) [N]. MODEL.md §1.
+
+    Parameters
+    ----------
+    rho_kgm3 : array_like
+        Air density ρ [kg m-3].
+    rpm : array_like
+        Engine speed ω [rpm]; 0 is a stopped propeller (T = 0).
+    airspeed_ms : array_like
+        True airspeed V [m s-1].
+    prop : Propeller
+        Propeller data.
+    warnings : list of str, optional
+        See :func:`propeller_coefficients`.
+    """
+    rev_s, c_t, _ = _coefficients_at(rho_kgm3, rpm, airspeed_ms, prop, warnings)
+    return np.asarray(rho_kgm3, dtype=float) * rev_s**2 * prop.diameter_m**4 * c_t
+
+
+def shaft_power_w(
+    rho_kgm3: ArrayLike, rpm: ArrayLike, airspeed_ms: ArrayLike, prop: Propeller, warnings: list[str] | None = None
+) -> np.ndarray:
+    """Mechanical power absorbed by the propeller ρ n³ D⁵ C_P(J, β_p) [W]. MODEL.md §1."""
+    rev_s, _, c_p = _coefficients_at(rho_kgm3, rpm, airspeed_ms, prop, warnings)
+    return np.asarray(rho_kgm3, dtype=float) * rev_s**3 * prop.diameter_m**5 * c_p
+
+
+def electrical_power_w(
+    rho_kgm3: ArrayLike,
+    rpm: ArrayLike,
+    airspeed_ms: ArrayLike,
+    prop: Propeller,
+    eta_motor: float,
+    eta_esc: float,
+    warnings: list[str] | None = None,
+) -> np.ndarray:
+    """Electrical power drawn by the propulsion P_P = ρ n³ D⁵ C_P / (η_motor η_ESC) [W]. MODEL.md §1."""
+    return shaft_power_w(rho_kgm3, rpm, airspeed_ms, prop, warnings) / (eta_motor * eta_esc)

@@ -1,0 +1,1 @@
+"""The cascaded autopilot: pure-pursuit guidance, PID cascades and actuators (MODEL.md §2)."""
