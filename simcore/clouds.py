@@ -175,8 +175,7 @@ def _opacity_grid(clear: np.ndarray, u_opaque: ArrayLike, u_level: ArrayLike, p_
     level = PARTIAL_OPACITY_MIN + PARTIAL_OPACITY_RANGE * np.asarray(u_level, dtype=float)
     # A partial level stays below 1, so the maximum with the opaque flag (0 or 1) sets O = 1.
     np.maximum(level, np.asarray(u_opaque, dtype=float) < p_opaque, out=level)
-    drawn = np.ascontiguousarray(np.broadcast_to(level, clear.shape[::-1]).T)
-    drawn *= entry
+    drawn = np.broadcast_to(level, clear.shape[::-1]).T * entry
     # The sample before an entry is clear (O = 0), so O_k = (O_{k−1} + drawn_k) · cloudy_k holds the
     # value drawn at the entry for the whole episode and exactly.
     opacity = np.empty(clear.shape)

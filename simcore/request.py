@@ -120,8 +120,7 @@ class Clouds(_Block):
         for name in ("mean_cloudy_h", "mean_clear_h"):
             if getattr(self, name) < floor_h - 1e-12:
                 raise _field_error(
-                    f"{name} must be >= min_dwell_min + step_min = {floor_h:.4g} h "
-                    f"(got {getattr(self, name):g} h)"
+                    f"{name} must be >= min_dwell_min + step_min = {floor_h:.4g} h (got {getattr(self, name):g} h)"
                 )
         if self.ramp_min < self.step_min:
             raise _field_error(f"ramp_min must be >= step_min = {self.step_min:g} min (got {self.ramp_min:g})")

@@ -1,0 +1,98 @@
+"""Benchmark of the Monte Carlo engine; prints one JSON object.
+
+Figures: the default request's 10,000-run simulate time with the profile cached, the whole
+`sortie simulate` process, the per-run speed-up of the fast engine over the 0.1 s reference
+engine measured in this same run, their flight-time agreement, and sample-steps per second.
+Usage: ``python bench/engine.py [--reference-runs 20] [--repeat 3]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from simcore import energy
+from simcore.montecarlo import setup_for, simulate, simulate_runs
+from simcore.request import MissionRequest
+
+
+def _machine() -> dict:
+    return {
+        "cpus": os.cpu_count(),
+        "processor": platform.processor() or platform.machine(),
+        "python": sys.version.split()[0],
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--reference-runs", type=int, default=20)
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+
+    request = MissionRequest()
+    t0 = time.perf_counter()
+    setup_for(request)  # profile built or loaded from the disk cache
+    profile_s = time.perf_counter() - t0
+    simulate(request.with_overrides(monte_carlo={"runs": 16}))  # compile / load the numba kernels
+
+    fast_s = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        result = simulate(request)
+        fast_s.append(time.perf_counter() - t0)
+    fast = min(fast_s)
+    runs = request.monte_carlo.runs
+    steps = float(np.sum(result.flight_time_min.mean * 60.0 * runs / energy.ENERGY_STEP_S))
+
+    t0 = time.perf_counter()
+    subprocess.run(
+        [str(Path(sys.executable).with_name("sortie")), "simulate", "--quiet"],
+        check=True,
+        stdout=subprocess.DEVNULL,
+    )
+    process_s = time.perf_counter() - t0
+
+    n_ref = args.reference_runs
+    t0 = time.perf_counter()
+    ref = simulate_runs(request, 0, n_ref, engine="reference")
+    reference_s = time.perf_counter() - t0
+    fast_same = simulate_runs(request, 0, n_ref)
+    rel = np.abs(fast_same.flight_time_min - ref.flight_time_min) / ref.flight_time_min
+
+    print(
+        json.dumps(
+            {
+                "machine": _machine(),
+                "request": "default (15 July 12:00 LST, moderate clouds, 30 % coverage)",
+                "runs": runs,
+                "energy_step_s": energy.ENERGY_STEP_S,
+                "profile_s": round(profile_s, 4),
+                "simulate_10k_s": round(fast, 4),
+                "simulate_10k_all_s": [round(x, 4) for x in fast_s],
+                "sortie_simulate_process_s": round(process_s, 3),
+                "reference_runs": n_ref,
+                "reference_s_per_run": round(reference_s / n_ref, 4),
+                "fast_s_per_run": fast / runs,
+                "speedup_per_run": round((reference_s / n_ref) / (fast / runs), 1),
+                "flight_time_rel_diff_max": float(rel.max()),
+                "flight_time_rel_diff_mean": float(rel.mean()),
+                "sample_steps_per_s": round(steps / fast),
+                "median_flight_time_min": result.flight_time_min.median,
+                "success_probability": result.success.probability,
+            },
+            indent=2,
+        )
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,221 @@
+"""The energy simulation of MODEL.md §6 — the fast, vectorised engine.
+
+The flight profile, the sun, the clear sky and the air temperature are the same for every run of
+a batch, so they are computed once per time chunk (vectorised over time); only the irradiance
+adjustment, the clouds and the uncertainty multipliers differ between runs. The per-run battery
+recursion is a numba kernel, parallel over runs, that calls the very PV and battery functions the
+reference engine (:mod:`simcore.reference`) calls.
+
+Time step. The reference steps at the profile's 0.1 s. This engine steps at ``energy_step_s``
+(default 1 s, MODEL.md §6 allows a coarser step where the benchmark shows ≤ 0.5 % flight-time
+difference): the exogenous inputs of each step are the means of its 0.1 s profile samples, so the
+energy drawn in turns and roll transitions is kept, not aliased. Both engines break the
+algebraic V–i loop with the previous step's terminal voltage (see ``battery.battery_step``), and
+both take the flight time at the linearly interpolated crossing of SOC_min.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from simcore import battery, clearsky, pv, sun, temperature
+from simcore.draws import RunDraws
+from simcore.gravity import latitude_after_north_rad
+from simcore.mission import MissionSetup, profile_samples
+
+#: Default energy step of the fast engine [s].
+ENERGY_STEP_S = 1.0
+#: Mission time simulated per chunk between progress reports and cancellation checks [s].
+CHUNK_S = 600.0
+
+_battery_step = numba.njit(cache=True)(battery.battery_step)
+_solar_power_w = numba.njit(cache=True)(pv.solar_power_w)
+_mppt_loss_w = numba.njit(cache=True)(pv.mppt_loss_w)
+_net_power_w = numba.njit(cache=True)(pv.net_power_w)
+_state_of_charge = numba.njit(cache=True)(battery.state_of_charge)
+
+
+@dataclass(frozen=True)
+class WingEnvironment:
+    """Run-independent inputs at profile samples (MODEL.md §4.1, §4.3, §3).
+
+    The wing irradiance of a run is ``f_dni · Î_bn + f_dhi · Î_dh`` with Î the run's adjusted
+    clear-sky values times its cloud modifiers.
+    """
+
+    t_s: np.ndarray
+    f_dni: np.ndarray
+    f_dhi: np.ndarray
+    dni_wm2: np.ndarray  # clear-sky beam normal, before the local adjustment
+    dhi_wm2: np.ndarray
+    t_air_c: np.ndarray  # air temperature at flight height
+    airspeed_ms: np.ndarray
+    prop_power_w: np.ndarray
+
+    def block_means(self, n_sub: int) -> WingEnvironment:
+        """Means over consecutive blocks of ``n_sub`` samples (the inputs of a coarser step)."""
+
+        def mean(a: np.ndarray) -> np.ndarray:
+            return a.reshape(-1, n_sub).mean(axis=1)
+
+        return WingEnvironment(*(mean(getattr(self, f)) for f in self.__dataclass_fields__))
+
+
+def wing_environment(setup: MissionSetup, first_sample: int, stop_sample: int) -> WingEnvironment:
+    """The run-independent inputs at profile samples ``first_sample … stop_sample − 1``."""
+    profile = setup.profile
+    samples = profile_samples(profile, first_sample, stop_sample)
+    t_s = np.arange(first_sample, stop_sample) * profile.dt_s
+    day, lst_h = setup.day_and_lst(t_s)
+    # MODEL.md §4.4: the latitude used for the sun follows the north displacement.
+    latitude_deg = np.degrees(latitude_after_north_rad(np.radians(setup.latitude_deg), samples["north_m"]))
+    altitude_rad, azimuth_rad = sun.solar_position(
+        day, lst_h, latitude_deg, setup.longitude_deg, setup.standard_meridian_deg
+    )
+    tau_b, tau_d = setup.optical_depths(day)
+    dni, dhi = clearsky.clear_sky_irradiance(altitude_rad, day, tau_b, tau_d, setup.irradiance.edition)
+    f_dni, f_dhi = clearsky.wing_irradiance_factors(
+        altitude_rad,
+        azimuth_rad,
+        samples["phi_rad"],
+        samples["theta_rad"],
+        samples["psi_rad"],
+        setup.irradiance.albedo0,
+        setup.irradiance.albedo_roughness,
+    )
+    t_min_c, t_max_c, t_min_time_h, t_max_time_h = setup.temperature_overrides
+    ground_c = temperature.ground_air_temperature_c(
+        day,
+        lst_h,
+        setup.climate,
+        setup.latitude_deg,
+        setup.longitude_deg,
+        setup.standard_meridian_deg,
+        t_min_c=t_min_c,
+        t_max_c=t_max_c,
+        t_min_time_h=t_min_time_h,
+        t_max_time_h=t_max_time_h,
+    )
+    t_air_c = temperature.flight_air_temperature_c(
+        ground_c, samples["altitude_msl_m"] - setup.elevation_m, setup.climate.lapse_rate_k_per_m
+    )
+    return WingEnvironment(
+        t_s=t_s,
+        f_dni=np.asarray(f_dni, dtype=float),
+        f_dhi=np.asarray(f_dhi, dtype=float),
+        dni_wm2=np.asarray(dni, dtype=float),
+        dhi_wm2=np.asarray(dhi, dtype=float),
+        t_air_c=np.asarray(t_air_c, dtype=float),
+        airspeed_ms=samples["airspeed_ms"],
+        prop_power_w=samples["prop_power_w"],
+    )
+
+
+@dataclass
+class BatchState:
+    """The evolving state of a block of runs (MODEL.md §5: it, i*, the CC–CV integrator)."""
+
+    extracted_ah: np.ndarray
+    filtered_current_a: np.ndarray
+    cv_integral_vs: np.ndarray
+    voltage_v: np.ndarray
+    soc: np.ndarray
+    flight_time_s: np.ndarray  # NaN while flying
+    battery_args: np.ndarray  # (runs, 12): each run's BatteryParams.step_args()
+    eta_ref: np.ndarray
+
+    @property
+    def flying(self) -> np.ndarray:
+        return np.isnan(self.flight_time_s)
+
+
+def initial_state(setup: MissionSetup, draws: RunDraws) -> BatchState:
+    """Every run at take-off: SOC₀, filter and integrator at rest, voltage at rest (``battery.initial_state``)."""
+    factors, inverse = np.unique(draws.battery_factor, return_inverse=True)
+    packs = [setup.run_battery(float(f)) for f in factors]
+    args = np.array([p.step_args() for p in packs])[inverse]
+    start = np.array([battery.initial_state(p, setup.initial_soc) for p in packs])[inverse]
+    n = draws.n_runs
+    return BatchState(
+        extracted_ah=start[:, 0].copy(),
+        filtered_current_a=start[:, 1].copy(),
+        cv_integral_vs=start[:, 2].copy(),
+        voltage_v=start[:, 3].copy(),
+        soc=np.full(n, setup.initial_soc),
+        flight_time_s=np.full(n, np.nan),
+        battery_args=np.ascontiguousarray(args),
+        eta_ref=setup.pv.eta_ref * draws.pv_factor,
+    )
+
+
+@numba.njit(parallel=True, cache=True)
+def _advance(
+    t_start_s, dt_s, t_mid_s, f_dni, f_dhi, dni, dhi, t_air, airspeed, p_prop,
+    k_dni, k_dhi, cloud_step_s, off_b, off_d,
+    eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, batt, soc_min,
+    it, istar, integ, volt, soc, flight_time,
+):  # fmt: skip
+    n_steps = f_dni.size
+    n_grid = k_dni.shape[1]
+    for r in numba.prange(off_b.size):
+        if not np.isnan(flight_time[r]):
+            continue
+        it_r, istar_r, integ_r, v_r, soc_r = it[r], istar[r], integ[r], volt[r], soc[r]
+        q, ageing = batt[r, 0], batt[r, 9]
+        for k in range(n_steps):
+            # Cloud modifiers interpolated from the cloud grid (MODEL.md §4.2).
+            x = t_mid_s[k] / cloud_step_s
+            j = min(int(x), n_grid - 2)
+            w = x - j
+            kd = k_dni[r, j] + w * (k_dni[r, j + 1] - k_dni[r, j])
+            kh = k_dhi[r, j] + w * (k_dhi[r, j + 1] - k_dhi[r, j])
+            # Adjusted irradiance (clipped at 0) times the cloud modifiers, projected on the wing (§4.1).
+            beam = max(dni[k] + off_b[r], 0.0) * kd
+            diffuse = max(dhi[k] + off_d[r], 0.0) * kh
+            irradiance = f_dni[k] * beam + f_dhi[k] * diffuse
+            p_solar = _solar_power_w(irradiance, t_air[k], airspeed[k], area, eta_ref[r], beta_ref, t_ref, eta_camber)
+            p_net = _net_power_w(p_solar, _mppt_loss_w(p_solar, mppt_a, mppt_b, mppt_c), p_prop[k], p_sub)
+            it_r, istar_r, integ_r, v_r, _ = _battery_step(
+                it_r, istar_r, integ_r, v_r, p_net, dt_s,
+                batt[r, 0], batt[r, 1], batt[r, 2], batt[r, 3], batt[r, 4], batt[r, 5],
+                batt[r, 6], batt[r, 7], batt[r, 8], batt[r, 9], batt[r, 10], batt[r, 11],
+            )  # fmt: skip
+            soc_new = _state_of_charge(it_r, q, ageing)
+            if soc_new <= soc_min:
+                frac = (soc_r - soc_min) / (soc_r - soc_new) if soc_r > soc_new else 1.0
+                flight_time[r] = t_start_s + (k + frac) * dt_s
+                soc_r = soc_new
+                break
+            soc_r = soc_new
+        it[r], istar[r], integ[r], volt[r], soc[r] = it_r, istar_r, integ_r, v_r, soc_r
+
+
+def advance(
+    setup: MissionSetup,
+    draws: RunDraws,
+    state: BatchState,
+    t_start_s: float,
+    t_stop_s: float,
+    energy_step_s: float = ENERGY_STEP_S,
+) -> None:
+    """Advance every still-flying run of ``state`` from ``t_start_s`` to ``t_stop_s`` in place."""
+    dt_profile = setup.profile.dt_s
+    n_sub = int(round(energy_step_s / dt_profile))
+    if n_sub < 1 or abs(n_sub * dt_profile - energy_step_s) > 1e-9:
+        raise ValueError(f"energy_step_s must be a multiple of the profile step {dt_profile} s")
+    first = int(round(t_start_s / dt_profile))
+    n_steps = int(round((t_stop_s - t_start_s) / energy_step_s))
+    env = wing_environment(setup, first, first + n_steps * n_sub).block_means(n_sub)
+    p = setup.pv
+    _advance(
+        t_start_s, energy_step_s, env.t_s, env.f_dni, env.f_dhi, env.dni_wm2, env.dhi_wm2, env.t_air_c,
+        env.airspeed_ms, env.prop_power_w,
+        draws.k_dni, draws.k_dhi, draws.cloud_step_s, draws.offset_dni_wm2, draws.offset_dhi_wm2,
+        state.eta_ref, p.beta_ref_per_k, p.t_ref_c, p.eta_camber, setup.pv_area_m2,
+        p.mppt_a_w, p.mppt_b, p.mppt_c_per_w, setup.subsystem_power_w, state.battery_args, setup.min_soc,
+        state.extracted_ah, state.filtered_current_a, state.cv_integral_vs, state.voltage_v, state.soc,
+        state.flight_time_s,
+    )  # fmt: skip

@@ -1,0 +1,228 @@
+"""Resolving a mission request into the parameter objects both energy engines consume.
+
+``prepare(request)`` turns the validated :class:`~simcore.request.MissionRequest` into a
+:class:`MissionSetup`: the climate record, the irradiance adjustment, the cloud parameters, the
+PV and battery parameters of the design (with the calibrated values of MODEL.md §9), and the
+flight profile. Everything downstream (the fast engine, the reference engine, the studies) reads
+the setup and never the raw request, so "null means the default" is decided here, once.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as dt
+from dataclasses import dataclass
+
+import numpy as np
+
+from simcore import clearsky
+from simcore.aircraft.model import Aircraft, load_aircraft
+from simcore.battery import BatteryParams, load_battery
+from simcore.climate import Climate, load_climate
+from simcore.clouds import CloudParams
+from simcore.data import load_record
+from simcore.profile import FlightProfile, flight_profile
+from simcore.pv import PVParams, load_pv
+from simcore.request import MissionRequest, hhmm_to_hours
+from simcore.trajectory import TrajectoryError, trajectory_for
+
+
+class RequestError(ValueError):
+    """A request that passed the schema but cannot be flown; ``loc`` names the field."""
+
+    def __init__(self, loc: tuple[str, ...], message: str) -> None:
+        super().__init__(f"{'.'.join(loc)}: {message}")
+        self.loc = loc
+        self.message = message
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The two constants fixed by the calibration anchors of MODEL.md §9 (aircraft data file)."""
+
+    subsystem_power_w: float
+    pv_efficiency_product: float  # η_c,ref · η_c,a
+
+
+@dataclass(frozen=True)
+class Irradiance:
+    """Clear-sky model choice and the local adjustment of MODEL.md §4.1."""
+
+    edition: str
+    tau_override: tuple[float, float] | None  # (τ_b, τ_d) or None for the climate table
+    bias_dni_wm2: float  # ν_b (already shifted by α_σ σ_b when sigma_shift is set)
+    bias_dhi_wm2: float
+    sigma_dni_wm2: float  # σ used with random ξ; 0 when the deterministic shift is used
+    sigma_dhi_wm2: float
+    albedo0: float
+    albedo_roughness: float
+
+
+@dataclass(frozen=True)
+class MissionSetup:
+    """Everything a mission batch needs, resolved from a request (parameter objects only)."""
+
+    request: MissionRequest
+    start_date: dt.date
+    start_lst_h: float
+    latitude_deg: float
+    longitude_deg: float
+    standard_meridian_deg: float
+    elevation_m: float
+    climate: Climate
+    irradiance: Irradiance
+    clouds: CloudParams | None  # None: clear sky
+    temperature_overrides: tuple[float | None, float | None, float | None, float | None]
+    aircraft: Aircraft
+    pv: PVParams  # eta_ref resolved from the calibration or the request
+    pv_area_m2: float
+    battery: BatteryParams  # scaled to the design capacity
+    subsystem_power_w: float
+    initial_soc: float
+    min_soc: float
+    max_duration_s: float
+    battery_rel: float
+    pv_efficiency_rel: float
+    seed: int
+    profile: FlightProfile
+
+    def day_and_lst(self, t_s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """Day of year and local standard time [h] at mission time ``t_s`` (crosses midnight)."""
+        return mission_clock(self.start_date, self.start_lst_h, t_s)
+
+    def run_battery(self, battery_factor: float) -> BatteryParams:
+        """The battery of one run: the design's pack scaled by the run's α_b (MODEL.md §7)."""
+        return self.battery.scaled(battery_factor)
+
+    def optical_depths(self, day_of_year: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(τ_b, τ_d) on each day: the request's constant pair, or the climate table (MODEL.md §4.1)."""
+        if self.irradiance.tau_override is not None:
+            tau_b, tau_d = self.irradiance.tau_override
+            shape = np.shape(day_of_year)
+            return np.full(shape, tau_b), np.full(shape, tau_d)
+        return self.climate.optical_depths(day_of_year)
+
+
+def mission_clock(start_date: dt.date, start_lst_h: float, t_s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Day of year (1–366) and LST hours for times ``t_s`` after a start; the day advances at midnight."""
+    hours = start_lst_h + np.asarray(t_s, dtype=float) / 3600.0
+    day_offset = np.floor(hours / 24.0).astype(np.int64)
+    lst_h = hours - 24.0 * day_offset
+    span = int(day_offset.max(initial=0)) + 1
+    days = np.array([(start_date + dt.timedelta(days=k)).timetuple().tm_yday for k in range(span)])
+    return days[day_offset], lst_h
+
+
+def read_calibration(aircraft_name: str) -> Calibration:
+    """The calibrated P_sub and η_c,ref η_c,a stored in the aircraft data file (MODEL.md §9)."""
+    table = load_record("aircraft", aircraft_name)["calibration"]
+    return Calibration(float(table["subsystem_power_w"]), float(table["pv_efficiency_product"]))
+
+
+def check_request(request: MissionRequest) -> None:
+    """Checks that need the model (trajectory geometry); raises :class:`RequestError` naming the field."""
+    try:
+        trajectory_for(request.mission)
+    except TrajectoryError as err:
+        raise RequestError(tuple(err.field.split(".")), err.message) from err
+
+
+def _irradiance(request: MissionRequest, climate: Climate) -> Irradiance:
+    irr = request.irradiance
+    bias_b, bias_d = irr.bias_dni_wm2, irr.bias_dhi_wm2
+    sigma_b, sigma_d = irr.sigma_dni_wm2, irr.sigma_dhi_wm2
+    if irr.sigma_shift is not None:
+        # Deterministic confidence-band shift ν = ν₀ + α_σ σ, no random draw (MODEL.md §4.1).
+        bias_b = float(clearsky.sigma_shifted_bias(bias_b, sigma_b, irr.sigma_shift))
+        bias_d = float(clearsky.sigma_shifted_bias(bias_d, sigma_d, irr.sigma_shift))
+        sigma_b = sigma_d = 0.0
+    tau = None if irr.tau_b is None else (irr.tau_b, irr.tau_d)
+    return Irradiance(
+        edition=irr.ashrae_edition or climate.edition,
+        tau_override=tau,
+        bias_dni_wm2=bias_b,
+        bias_dhi_wm2=bias_d,
+        sigma_dni_wm2=sigma_b,
+        sigma_dhi_wm2=sigma_d,
+        albedo0=irr.albedo,
+        albedo_roughness=irr.albedo_roughness,
+    )
+
+
+def prepare(request: MissionRequest) -> MissionSetup:
+    """Resolve a validated request into a :class:`MissionSetup` (builds or loads the flight profile)."""
+    check_request(request)
+    loc = request.location
+    climate = load_climate(loc.climate)
+    design = request.design
+    aircraft = load_aircraft(design.aircraft)
+    calibration = read_calibration(design.aircraft)
+
+    pv = load_pv()
+    if design.pv_efficiency_ref is not None:
+        pv = dataclasses.replace(pv, eta_ref=design.pv_efficiency_ref)
+    else:
+        pv = dataclasses.replace(pv, eta_ref=calibration.pv_efficiency_product / pv.eta_camber)
+    battery = load_battery().for_capacity(design.battery_capacity_ah)
+    temp = request.temperature
+    to_h = _optional_hours
+    mission = request.mission
+    return MissionSetup(
+        request=request,
+        start_date=request.date,
+        start_lst_h=request.start_hours,
+        latitude_deg=loc.latitude_deg,
+        longitude_deg=loc.longitude_deg,
+        standard_meridian_deg=loc.standard_meridian_deg,
+        elevation_m=loc.elevation_m,
+        climate=climate,
+        irradiance=_irradiance(request, climate),
+        clouds=CloudParams.from_request(request.clouds) if request.clouds.enabled else None,
+        temperature_overrides=(temp.t_min_c, temp.t_max_c, to_h(temp.t_min_time_lst), to_h(temp.t_max_time_lst)),
+        aircraft=aircraft,
+        pv=pv,
+        pv_area_m2=design.solar_coverage * aircraft.geometry.wing_area_m2,
+        battery=battery,
+        subsystem_power_w=(
+            calibration.subsystem_power_w if design.subsystem_power_w is None else design.subsystem_power_w
+        ),
+        initial_soc=mission.initial_soc,
+        min_soc=mission.min_soc,
+        max_duration_s=mission.max_duration_h * 3600.0,
+        battery_rel=request.uncertainty.battery_rel,
+        pv_efficiency_rel=request.uncertainty.pv_efficiency_rel,
+        seed=request.monte_carlo.seed,
+        profile=flight_profile(request),
+    )
+
+
+def _optional_hours(value: str | None) -> float | None:
+    return None if value is None else hhmm_to_hours(value)
+
+
+def profile_samples(profile: FlightProfile, first: int, stop: int) -> dict[str, np.ndarray]:
+    """Profile samples ``first … stop−1`` of the flown sequence: the initial segment, then the loop repeated."""
+    index = np.arange(first, stop)
+    n_init = profile.initial.t_s.size
+    n_loop = profile.loop.t_s.size
+    in_loop = index >= n_init
+    loop_index = np.where(in_loop, (index - n_init) % n_loop, 0)
+    init_index = np.where(in_loop, 0, np.minimum(index, n_init - 1))
+    out = {}
+    for name in ("phi_rad", "theta_rad", "psi_rad", "airspeed_ms", "prop_power_w", "altitude_msl_m", "north_m"):
+        init_values = getattr(profile.initial, name)
+        loop_values = getattr(profile.loop, name)
+        out[name] = np.where(in_loop, loop_values[loop_index], init_values[init_index])
+    return out
+
+
+__all__ = [
+    "Calibration",
+    "MissionSetup",
+    "RequestError",
+    "check_request",
+    "mission_clock",
+    "prepare",
+    "profile_samples",
+    "read_calibration",
+]

@@ -1,0 +1,94 @@
+"""The reference energy engine: one run at a time, at the profile's 0.1 s step, equation by equation.
+
+This is the oracle for :mod:`simcore.energy` and the speed baseline. It shares with the fast
+engine only the parameter objects (:class:`~simcore.mission.MissionSetup`, the per-run
+:class:`~simcore.draws.RunDraws`) and the pure physics functions; every quantity of MODEL.md
+§4–§6 is evaluated at every step from scalars, in the order the model states them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from simcore import battery, clearsky, pv, sun, temperature
+from simcore.draws import RunDraws
+from simcore.gravity import latitude_after_north_rad
+from simcore.mission import MissionSetup, mission_clock
+
+
+def simulate_run(setup: MissionSetup, draws: RunDraws, index: int) -> tuple[float, bool]:
+    """Flight time [s] of run ``draws.first_run + index`` and whether it was censored at the maximum."""
+    profile = setup.profile
+    dt_s = profile.dt_s
+    irr = setup.irradiance
+    p = setup.pv
+    pack = setup.run_battery(float(draws.battery_factor[index]))
+    eta_ref = p.eta_ref * float(draws.pv_factor[index])
+    xi_b, xi_d = float(draws.xi_b[index]), float(draws.xi_d[index])
+    k_dni_grid, k_dhi_grid = draws.k_dni[index], draws.k_dhi[index]
+    grid_t_s = np.arange(k_dni_grid.size) * draws.cloud_step_s
+    t_min_c, t_max_c, t_min_time_h, t_max_time_h = setup.temperature_overrides
+    lat0_rad = math.radians(setup.latitude_deg)
+    n_init = profile.initial.t_s.size
+    n_loop = profile.loop.t_s.size
+
+    it, i_star, integral, volt = battery.initial_state(pack, setup.initial_soc)
+    soc = setup.initial_soc
+
+    for k in range(int(round(setup.max_duration_s / dt_s))):
+        t_s = k * dt_s
+        seg, j = (profile.initial, k) if k < n_init else (profile.loop, (k - n_init) % n_loop)
+        phi, theta, psi = float(seg.phi_rad[j]), float(seg.theta_rad[j]), float(seg.psi_rad[j])
+
+        # §4.1 sun and clear sky at the aircraft's latitude (§4.4)
+        day, lst_h = mission_clock(setup.start_date, setup.start_lst_h, t_s)
+        lat_deg = math.degrees(float(latitude_after_north_rad(lat0_rad, float(seg.north_m[j]))))
+        altitude, azimuth = sun.solar_position(day, lst_h, lat_deg, setup.longitude_deg, setup.standard_meridian_deg)
+        tau_b, tau_d = setup.optical_depths(day)
+        dni, dhi = clearsky.clear_sky_irradiance(altitude, day, tau_b, tau_d, irr.edition)
+        dni_hat, dhi_hat = clearsky.adjusted_irradiance(
+            dni, dhi, altitude, irr.bias_dni_wm2, irr.bias_dhi_wm2, irr.sigma_dni_wm2, irr.sigma_dhi_wm2, xi_b, xi_d
+        )
+        # §4.2 cloud modifiers, linearly interpolated from the cloud grid
+        dni_hat = dni_hat * np.interp(t_s, grid_t_s, k_dni_grid)
+        dhi_hat = dhi_hat * np.interp(t_s, grid_t_s, k_dhi_grid)
+        irradiance = float(
+            clearsky.wing_irradiance_wm2(
+                dni_hat, dhi_hat, altitude, azimuth, phi, theta, psi, irr.albedo0, irr.albedo_roughness
+            )
+        )
+
+        # §4.3 air temperature at flight height
+        ground_c = temperature.ground_air_temperature_c(
+            day,
+            lst_h,
+            setup.climate,
+            setup.latitude_deg,
+            setup.longitude_deg,
+            setup.standard_meridian_deg,
+            t_min_c=t_min_c,
+            t_max_c=t_max_c,
+            t_min_time_h=t_min_time_h,
+            t_max_time_h=t_max_time_h,
+        )
+        agl_m = float(seg.altitude_msl_m[j]) - setup.elevation_m
+        t_air = float(temperature.flight_air_temperature_c(ground_c, agl_m, setup.climate.lapse_rate_k_per_m))
+
+        # §5 PV chain
+        airspeed = float(seg.airspeed_ms[j])
+        t_cell = pv.cell_temperature_c(t_air, irradiance, airspeed)
+        eta_cell = pv.cell_efficiency(eta_ref, p.beta_ref_per_k, p.t_ref_c, t_cell)
+        p_solar = pv.array_power_w(p.eta_camber, eta_cell, setup.pv_area_m2, irradiance)
+        p_loss = pv.mppt_loss_w(p_solar, p.mppt_a_w, p.mppt_b, p.mppt_c_per_w)
+        p_net = pv.net_power_w(p_solar, p_loss, float(seg.prop_power_w[j]), setup.subsystem_power_w)
+
+        # §5 battery management and Tremblay battery
+        it, i_star, integral, volt, _ = battery.battery_step(it, i_star, integral, volt, p_net, dt_s, *pack.step_args())
+        soc_new = battery.state_of_charge(it, pack.capacity_ah, pack.ageing)
+        if soc_new <= setup.min_soc:  # §3: the mission ends at SOC_min
+            frac = (soc - setup.min_soc) / (soc - soc_new) if soc > soc_new else 1.0
+            return t_s + frac * dt_s, False
+        soc = soc_new
+    return setup.max_duration_s, True

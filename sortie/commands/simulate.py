@@ -1,0 +1,135 @@
+"""``sortie simulate``: answer one mission request locally (the workers' code path)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from typing import TextIO
+
+from simcore.montecarlo import simulate
+from simcore.request import MissionRequest
+from simcore.result import MissionResult
+from sortie.commands.requests import EXIT_INVALID, InvalidRequest, load_request
+
+
+class ProgressBar:
+    """A one-line progress bar on a terminal stream, redrawn at most ten times a second."""
+
+    def __init__(self, total: int, stream: TextIO, label: str = "runs") -> None:
+        self.total = max(total, 1)
+        self.stream = stream
+        self.label = label
+        self.started = time.monotonic()
+        self._last_draw = 0.0
+
+    def __call__(self, done: int) -> None:
+        now = time.monotonic()
+        if done < self.total and now - self._last_draw < 0.1:
+            return
+        self._last_draw = now
+        frac = min(done / self.total, 1.0)
+        width = 30
+        filled = int(round(frac * width))
+        bar = "#" * filled + "-" * (width - filled)
+        self.stream.write(
+            f"\r[{bar}] {done:>{len(str(self.total))}}/{self.total} {self.label}  {now - self.started:5.1f} s"
+        )
+        self.stream.flush()
+
+    def close(self) -> None:
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def _percent(p: float) -> str:
+    return f"{100.0 * p:.1f} %"
+
+
+def render_summary(request: MissionRequest, result: MissionResult) -> str:
+    """A readable summary: the answer, the flight-time spread and a small survival table."""
+    loc = request.location
+    clouds = request.clouds
+    sky = (
+        f"{clouds.preset} clouds (cloudy {clouds.mean_cloudy_h:g} h / clear {clouds.mean_clear_h:g} h)"
+        if clouds.enabled
+        else "clear sky"
+    )
+    ft = result.flight_time_min
+    s = result.success
+    lines = [
+        f"{loc.name} {loc.latitude_deg:.4f}°, {loc.longitude_deg:.4f}° — "
+        f"{request.date} {request.start_time_lst} LST, {sky}",
+        f"design: {request.design.aircraft}, solar coverage {request.design.solar_coverage:g}, "
+        f"battery {request.design.battery_capacity_ah:g} Ah; {request.mission.trajectory} at "
+        f"{request.mission.airspeed_ms:g} m/s, {request.mission.altitude_agl_m:g} m AGL ({request.mission.fidelity})",
+        f"{result.runs} runs, seed {request.monte_carlo.seed}, {result.censored} still flying at "
+        f"{request.mission.max_duration_h:g} h",
+        "",
+        f"P(still flying at {s.required_duration_min:g} min) = {_percent(s.probability)}   "
+        f"(95 % CI {_percent(s.ci95[0])} – {_percent(s.ci95[1])})",
+        f"flight time: median {ft.median:.1f} min, quartiles {ft.p25:.1f}–{ft.p75:.1f}, "
+        f"5–95 % {ft.p05:.1f}–{ft.p95:.1f}, range {ft.min:.1f}–{ft.max:.1f}",
+        "",
+        "  t [min]   P(still flying)",
+    ]
+    survival = result.survival
+    step = 5.0
+    t = 0.0
+    while t <= survival.t_min[-1] + 1e-9:
+        index = min(int(round(t / 0.1)), len(survival.t_min) - 1)
+        lines.append(f"  {t:7.0f}   {_percent(survival.probability[index]):>8}")
+        t += step
+    for warning in result.warnings:
+        lines.append(f"warning: {warning}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    overrides: dict[str, dict] = {}
+    mc = {}
+    if args.runs is not None:
+        mc["runs"] = args.runs
+    if args.seed is not None:
+        mc["seed"] = args.seed
+    if mc:
+        overrides["monte_carlo"] = mc
+    try:
+        request = load_request(args.request, overrides)
+    except InvalidRequest as err:
+        print(f"sortie simulate: {err}", file=sys.stderr)
+        return EXIT_INVALID
+
+    show_progress = not args.quiet and (sys.stderr.isatty() or args.progress)
+    bar = ProgressBar(request.monte_carlo.runs, sys.stderr) if show_progress else None
+    result = simulate(request, progress=bar, engine=args.engine)
+    if bar is not None:
+        bar.close()
+    if args.json:
+        json.dump(result.model_dump(mode="json"), sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(render_summary(request, result))
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "simulate",
+        help="run one mission request locally",
+        description="Monte Carlo of one mission request: P(still flying after T minutes), survival curve, quantiles.",
+    )
+    p.add_argument("request", nargs="?", help="request JSON file, or - for stdin (default: the study's default case)")
+    p.add_argument("--runs", type=int, help="override monte_carlo.runs")
+    p.add_argument("--seed", type=int, help="override monte_carlo.seed")
+    p.add_argument("--json", action="store_true", help="print the MissionResult JSON instead of the summary")
+    p.add_argument(
+        "--engine",
+        choices=["fast", "reference"],
+        default="fast",
+        help="reference: the per-run loop at the 0.1 s step (oracle and speed baseline)",
+    )
+    p.add_argument("--progress", action="store_true", help="show the progress bar even when stderr is not a terminal")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=run)

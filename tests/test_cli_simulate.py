@@ -1,0 +1,85 @@
+"""`sortie simulate` and `sortie calibrate` as a user runs them: a real subprocess."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from simcore.montecarlo import simulate
+from simcore.request import MissionRequest
+
+SORTIE = [sys.executable, "-m", "sortie.cli"]
+QUICK = {"mission": {"fidelity": "quasi_steady"}, "monte_carlo": {"runs": 200, "seed": 3}}
+
+
+def _run(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([*SORTIE, *args], input=stdin, capture_output=True, text=True, timeout=300)
+
+
+def test_json_output_equals_the_library_result():
+    proc = _run("simulate", "-", "--json", stdin=json.dumps(QUICK))
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    expected = simulate(MissionRequest.model_validate(QUICK)).model_dump(mode="json")
+    out.pop("timings_s"), expected.pop("timings_s")
+    assert out == expected
+
+
+def test_runs_and_seed_flags_override_the_request(tmp_path):
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps(QUICK))
+    proc = _run("simulate", str(path), "--runs", "50", "--seed", "9", "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert out["runs"] == 50 and out["request"]["monte_carlo"]["seed"] == 9
+
+
+def test_summary_is_readable():
+    proc = _run("simulate", "-", stdin=json.dumps(QUICK))
+    assert proc.returncode == 0, proc.stderr
+    assert "P(still flying at 40 min) =" in proc.stdout
+    assert "median" in proc.stdout and "t [min]" in proc.stdout
+
+
+def test_progress_bar_on_stderr():
+    proc = _run("simulate", "-", "--progress", stdin=json.dumps(QUICK))
+    assert proc.returncode == 0
+    assert "200/200 runs" in proc.stderr
+
+
+@pytest.mark.parametrize(
+    ("request_json", "needle"),
+    [
+        ({"location": {"latitude_deg": 123}}, "location.latitude_deg: Input should be less than or equal to 89"),
+        ({"design": {"solar_coverage": -0.1}}, "design.solar_coverage: Input should be greater than or equal to 0"),
+        ({"monte_carlo": {"runs": 0}}, "monte_carlo.runs: Input should be greater than or equal to 1"),
+        ({"clouds": {"mean_clear_h": 0.1}}, "mean_clear_h must be >= min_dwell_min + step_min"),
+        ({"date": "2026-13-01"}, "date:"),
+        ({"colour": "red"}, "colour: Extra inputs are not permitted"),
+        (
+            {"mission": {"trajectory": "waypoints", "waypoints_ne_m": [[0, 0], [10, 0], [10, 10]]}},
+            "mission.waypoints_ne_m",
+        ),
+    ],
+)
+def test_invalid_request_exits_2_naming_the_field(request_json, needle):
+    proc = _run("simulate", "-", "--json", stdin=json.dumps(request_json))
+    assert proc.returncode == 2
+    assert needle in proc.stderr
+    assert proc.stdout == ""  # nothing computed, nothing printed
+
+
+def test_unreadable_and_malformed_requests_exit_2(tmp_path):
+    assert _run("simulate", str(tmp_path / "missing.json")).returncode == 2
+    proc = _run("simulate", "-", stdin="{not json")
+    assert proc.returncode == 2 and "not valid JSON" in proc.stderr
+
+
+def test_calibrate_dry_run_reports_both_anchors():
+    proc = _run("calibrate", "--dry-run")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert abs(out["battery_only_min"] - out["battery_only_target_min"]) < 1e-3
+    assert abs(out["best_clear_sky_min"] - out["best_clear_sky_target_min"]) < 1e-3
+    assert out["written"] is False

@@ -1,0 +1,141 @@
+"""The Monte Carlo energy engines (MODEL.md §6–§7): fast vs reference, reproducibility, censoring."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from simcore.montecarlo import RunSamples, concatenate, simulate, simulate_runs, summarize
+from simcore.request import MissionRequest
+
+QS = {"fidelity": "quasi_steady"}
+
+
+def _request(**blocks) -> MissionRequest:
+    blocks.setdefault("mission", {})
+    blocks["mission"] = {**QS, **blocks["mission"]}
+    return MissionRequest().with_overrides(**blocks)
+
+
+CASES = {
+    "clear": _request(clouds={"enabled": False}),
+    "near_clear": _request(clouds={"preset": "near_clear"}),
+    "light": _request(clouds={"preset": "light"}),
+    "moderate": _request(clouds={"preset": "moderate"}),
+    "heavy": _request(clouds={"preset": "heavy"}),
+    # 70 % coverage from a nearly full battery at noon: the charger reaches V_max (CC–CV)
+    "cccv": _request(
+        clouds={"enabled": False}, design={"solar_coverage": 0.7}, mission={"initial_soc": 0.97, "max_duration_h": 3.0}
+    ),
+    "uncertainty": _request(uncertainty={"battery_rel": 0.1, "pv_efficiency_rel": 0.1}),
+}
+
+
+def test_fast_engine_at_the_reference_step_equals_the_reference():
+    # Same step, same inputs, same functions: the vectorised kernel must reproduce the per-run loop.
+    request = CASES["uncertainty"]
+    ref = simulate_runs(request, 5, 6, engine="reference")
+    fast = simulate_runs(request, 5, 6, energy_step_s=0.1)
+    np.testing.assert_allclose(fast.flight_time_min, ref.flight_time_min, rtol=1e-9)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_fast_engine_agrees_with_reference_within_half_a_percent(case):
+    request = CASES[case]
+    ref = simulate_runs(request, 0, 2, engine="reference")
+    fast = simulate_runs(request, 0, 2)
+    assert not ref.censored.any()
+    np.testing.assert_allclose(fast.flight_time_min, ref.flight_time_min, rtol=0.005)
+
+
+def test_cccv_case_really_saturates():
+    # The CC–CV case above must reach the charger's voltage limit, or it would not test CC–CV.
+    from simcore import energy
+    from simcore.draws import draw_runs
+    from simcore.montecarlo import setup_for
+
+    setup = setup_for(CASES["cccv"])
+    draws = draw_runs(setup, 0, 1)
+    state = energy.initial_state(setup, draws)
+    peak = 0.0
+    for t in range(0, 3600, 60):
+        energy.advance(setup, draws, state, float(t), t + 60.0)
+        peak = max(peak, float(state.voltage_v[0]))
+    assert peak == pytest.approx(setup.battery.v_max_v, abs=0.02)
+
+
+@pytest.mark.parametrize("split", [[0, 1000], [0, 1, 500, 999, 1000], [0, 333, 666, 1000]])
+def test_any_split_gives_bit_identical_samples(split):
+    request = _request(uncertainty={"battery_rel": 0.1, "pv_efficiency_rel": 0.1}, monte_carlo={"runs": 1000})
+    whole = simulate_runs(request, 0, 1000)
+    parts = [simulate_runs(request, a, b) for a, b in itertools.pairwise(split)]
+    merged = concatenate(parts)
+    np.testing.assert_array_equal(merged.flight_time_min, whole.flight_time_min)
+    np.testing.assert_array_equal(merged.censored, whole.censored)
+
+
+def test_same_seed_same_result_other_seed_other_result():
+    a = simulate(_request(monte_carlo={"runs": 300, "seed": 4}))
+    b = simulate(_request(monte_carlo={"runs": 300, "seed": 4}))
+    c = simulate(_request(monte_carlo={"runs": 300, "seed": 5}))
+    assert a.model_dump(exclude={"timings_s"}) == b.model_dump(exclude={"timings_s"})
+    assert a.flight_time_min != c.flight_time_min
+
+
+def test_censored_runs_are_flagged_at_the_maximum_duration():
+    # A big array from a full battery at noon outlasts half an hour.
+    request = _request(
+        clouds={"enabled": False},
+        design={"solar_coverage": 0.9, "battery_capacity_ah": 6.39},
+        mission={"initial_soc": 1.0, "max_duration_h": 0.5},
+        monte_carlo={"runs": 20},
+    )
+    result = simulate(request)
+    assert result.censored == 20
+    assert result.flight_time_min.max == pytest.approx(30.0)
+    assert result.survival.t_min[-1] == pytest.approx(30.0)
+    assert result.survival.probability[-1] == 1.0
+
+
+def test_more_solar_area_and_a_bigger_battery_fly_longer():
+    base = {"clouds": {"enabled": False}, "irradiance": {"sigma_shift": 0.0}, "monte_carlo": {"runs": 1}}
+    t = {}
+    for coverage in (0.0, 0.3, 0.5):
+        for capacity in (3.195, 6.39):
+            r = _request(**base, design={"solar_coverage": coverage, "battery_capacity_ah": capacity})
+            t[coverage, capacity] = simulate(r).flight_time_min.median
+    assert t[0.0, 3.195] < t[0.3, 3.195] < t[0.5, 3.195]
+    assert t[0.0, 3.195] < t[0.0, 6.39]
+    # With no sun the flight time scales with capacity (B, K, R_b ÷ α keep the curve shape): ≈ 2×
+    assert t[0.0, 6.39] / t[0.0, 3.195] == pytest.approx(2.0, rel=0.03)
+
+
+def test_clouds_shorten_flights_and_heavier_clouds_more():
+    medians = {}
+    for preset in ("near_clear", "moderate", "heavy"):
+        medians[preset] = simulate(_request(clouds={"preset": preset}, monte_carlo={"runs": 2000})).flight_time_min.mean
+    clear = simulate(_request(clouds={"enabled": False}, monte_carlo={"runs": 2000})).flight_time_min.mean
+    assert clear > medians["near_clear"] > medians["moderate"] > medians["heavy"]
+
+
+def test_result_fields_are_consistent():
+    request = _request(monte_carlo={"runs": 2000}, required_duration_min=38.0)
+    result = simulate(request)
+    assert result.runs == 2000
+    p = np.array(result.survival.probability)
+    t = np.array(result.survival.t_min)
+    assert p[0] == 1.0 and np.all(np.diff(p) <= 0)
+    # success probability is the survival function at the required duration
+    assert result.success.probability == pytest.approx(p[np.argmin(np.abs(t - 38.0))], abs=1e-12)
+    lo, hi = result.success.ci95
+    assert lo < result.success.probability < hi
+    assert result.request_hash == request.request_hash()
+    assert result.request["monte_carlo"]["runs"] == 2000
+
+
+def test_summarize_rejects_partial_samples():
+    request = _request(monte_carlo={"runs": 10})
+    part = RunSamples(start=0, flight_time_min=np.ones(5), censored=np.zeros(5, bool))
+    with pytest.raises(ValueError, match="samples cover runs"):
+        summarize(request, part)
