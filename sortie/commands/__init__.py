@@ -1,5 +1,5 @@
 """Command groups of the ``sortie`` CLI. Each module exposes ``register(subparsers)``."""
 
-from sortie.commands import calibrate, simulate
+from sortie.commands import calibrate, service, simulate
 
-MODULES = [simulate, calibrate]
+MODULES = [simulate, calibrate, service]
