@@ -31,11 +31,11 @@ ENERGY_STEP_S = 1.0
 #: Mission time simulated per chunk between progress reports and cancellation checks [s].
 CHUNK_S = 600.0
 
-_battery_step = numba.njit(cache=True)(battery.battery_step)
-_solar_power_w = numba.njit(cache=True)(pv.solar_power_w)
-_mppt_loss_w = numba.njit(cache=True)(pv.mppt_loss_w)
-_net_power_w = numba.njit(cache=True)(pv.net_power_w)
-_state_of_charge = numba.njit(cache=True)(battery.state_of_charge)
+_battery_step = numba.njit(cache=True, error_model="numpy")(battery.battery_step)
+_solar_power_w = numba.njit(cache=True, error_model="numpy")(pv.solar_power_w)
+_mppt_loss_w = numba.njit(cache=True, error_model="numpy")(pv.mppt_loss_w)
+_net_power_w = numba.njit(cache=True, error_model="numpy")(pv.net_power_w)
+_state_of_charge = numba.njit(cache=True, error_model="numpy")(battery.state_of_charge)
 
 
 @dataclass(frozen=True)
@@ -151,7 +151,7 @@ def initial_state(setup: MissionSetup, draws: RunDraws) -> BatchState:
     )
 
 
-@numba.njit(parallel=True, cache=True)
+@numba.njit(parallel=True, cache=True, error_model="numpy")
 def _advance(
     t_start_s, dt_s, t_mid_s, f_dni, f_dhi, dni, dhi, t_air, airspeed, p_prop,
     k_dni, k_dhi, cloud_step_s, off_b, off_d,
