@@ -1,0 +1,312 @@
+// One mission: live progress while it runs, then the answer, its curves, quantiles and inputs.
+import {
+  LIVE,
+  PLOT_CONFIG,
+  api,
+  baseLayout,
+  element,
+  flatten,
+  formatInteger,
+  formatInterval,
+  formatMinutes,
+  formatPercent,
+  formatTimestamp,
+  formatValue,
+  initApiKey,
+  missionPath,
+  plotTheme,
+  sameValue,
+  shortId,
+} from "./common.js";
+
+initApiKey();
+
+const POLL_MS = 1000;
+const root = document.getElementById("mission");
+const id = root.dataset.missionId;
+const defaults = JSON.parse(document.getElementById("request-defaults").textContent);
+
+const title = document.getElementById("mission-title");
+const badge = document.getElementById("mission-status-badge");
+const statusLine = document.getElementById("mission-status");
+const progressBlock = document.getElementById("progress-block");
+const progressBar = document.getElementById("mission-progress");
+const progressText = document.getElementById("progress-text");
+const cancelButton = document.getElementById("mission-cancel");
+const resultBlock = document.getElementById("result");
+
+function describeStatus(mission) {
+  const { runs_done: done, runs_total: total, fraction } = mission.progress;
+  switch (mission.status) {
+    case "queued":
+      return "Queued: waiting for a worker.";
+    case "running":
+      return `Running: ${formatInteger(done)} of ${formatInteger(total)} runs (${Math.floor(fraction * 100)} %).`;
+    case "succeeded": {
+      const took = mission.started_at && mission.finished_at
+        ? ` in ${((new Date(mission.finished_at) - new Date(mission.started_at)) / 1000).toFixed(1)} s`
+        : "";
+      return `Finished${took}, ${formatTimestamp(mission.finished_at)}: ${formatInteger(total)} runs.`;
+    }
+    case "failed":
+      return `Failed: ${mission.error || "no reason given"}.`;
+    case "cancelled":
+      return `Cancelled after ${formatInteger(done)} of ${formatInteger(total)} runs.`;
+    default:
+      return mission.status;
+  }
+}
+
+function showStatus(mission) {
+  if (mission.label) {
+    title.replaceChildren(`Mission: ${mission.label} `, element("code", { text: shortId(mission.id) }));
+    document.title = `${mission.label} · Sortie`;
+  }
+  badge.textContent = mission.status;
+  badge.className = `badge status-${mission.status}`;
+  statusLine.textContent = describeStatus(mission);
+  const live = LIVE.has(mission.status);
+  progressBlock.hidden = !live;
+  progressBar.max = mission.progress.runs_total;
+  progressBar.value = mission.progress.runs_done;
+  progressText.textContent = `${formatInteger(mission.progress.runs_done)} / ${formatInteger(mission.progress.runs_total)} runs`;
+  cancelButton.hidden = !live;
+}
+
+async function follow() {
+  let mission;
+  try {
+    ({ data: mission } = await api(missionPath(id)));
+  } catch (error) {
+    if (error.status === 404) {
+      badge.textContent = "not found";
+      statusLine.textContent = `There is no mission ${id}.`;
+      return;
+    }
+    statusLine.textContent = `Could not reach the server (${error.message}); retrying…`;
+    setTimeout(follow, POLL_MS * 3);
+    return;
+  }
+  showStatus(mission);
+  if (LIVE.has(mission.status)) {
+    setTimeout(follow, POLL_MS);
+  } else if (mission.status === "succeeded") {
+    try {
+      const { data: result } = await api(missionPath(id, "/result"));
+      showResult(result);
+    } catch (error) {
+      statusLine.textContent = `The mission finished but its result could not be loaded: ${error.message}`;
+    }
+  }
+}
+
+cancelButton.addEventListener("click", async () => {
+  cancelButton.disabled = true;
+  try {
+    await api(missionPath(id), { method: "DELETE" });
+  } catch (error) {
+    statusLine.textContent = `Could not cancel: ${error.message}`;
+  }
+  cancelButton.disabled = false;
+});
+
+// ---------------------------------------------------------------- the result
+
+function survivalPlot(result, theme) {
+  const { t_min: t, probability, ci95_low: low, ci95_high: high } = result.survival;
+  const { required_duration_min: required, probability: p, ci95 } = result.success;
+  const traces = [
+    {
+      name: "95 % band (upper)",
+      x: t,
+      y: high,
+      mode: "lines",
+      line: { width: 0 },
+      hoverinfo: "skip",
+      showlegend: false,
+    },
+    {
+      name: "95 % band",
+      x: t,
+      y: low,
+      mode: "lines",
+      line: { width: 0 },
+      fill: "tonexty",
+      fillcolor: theme.band,
+      hoverinfo: "skip",
+    },
+    {
+      name: "S(t)",
+      x: t,
+      y: probability,
+      mode: "lines",
+      line: { color: theme.accent, width: 2.5 },
+      hovertemplate: "t = %{x:.1f} min<br>P(still flying at t) = %{y:.1%}<extra></extra>",
+    },
+    {
+      name: `Required ${formatMinutes(required)} min`,
+      x: [required],
+      y: [p],
+      mode: "markers",
+      marker: { color: theme.marker, size: 10, symbol: "diamond" },
+      error_y: { type: "data", symmetric: false, array: [ci95[1] - p], arrayminus: [p - ci95[0]], color: theme.marker },
+      hovertemplate: `Required ${formatMinutes(required)} min<br>P(still flying) = %{y:.1%}<extra></extra>`,
+    },
+  ];
+  const layout = baseLayout(theme, {
+    xaxis: { title: { text: "Flight time t (min)" }, rangemode: "tozero" },
+    yaxis: { title: { text: "P(still flying at t)" }, range: [0, 1.02], tickformat: ".0%" },
+    legend: { orientation: "h", y: -0.22 },
+    margin: { l: 64, r: 16, t: 16, b: 88 },
+    shapes: [
+      {
+        type: "line",
+        xref: "x",
+        yref: "paper",
+        x0: required,
+        x1: required,
+        y0: 0,
+        y1: 1,
+        line: { color: theme.marker, width: 1.5, dash: "dash" },
+      },
+    ],
+  });
+  return window.Plotly.newPlot("survival-plot", traces, layout, PLOT_CONFIG);
+}
+
+function histogramPlot(result, theme) {
+  const edges = result.histogram.bin_edges_min;
+  const probability = result.histogram.probability;
+  const centres = probability.map((_, i) => (edges[i] + edges[i + 1]) / 2);
+  const widths = probability.map((_, i) => edges[i + 1] - edges[i]);
+  const trace = {
+    type: "bar",
+    name: "Share of runs",
+    x: centres,
+    y: probability,
+    width: widths,
+    customdata: probability.map((_, i) => [edges[i], edges[i + 1]]),
+    marker: { color: theme.accent, line: { color: theme.fg, width: 0.5 } },
+    hovertemplate: "%{customdata[0]:.0f}–%{customdata[1]:.0f} min: %{y:.1%} of runs<extra></extra>",
+  };
+  const layout = baseLayout(theme, {
+    bargap: 0,
+    xaxis: { title: { text: "Flight time (min)" } },
+    yaxis: { title: { text: "Share of runs" }, tickformat: ".0%", rangemode: "tozero" },
+    shapes: [
+      {
+        type: "line",
+        xref: "x",
+        yref: "paper",
+        x0: result.success.required_duration_min,
+        x1: result.success.required_duration_min,
+        y0: 0,
+        y1: 1,
+        line: { color: theme.marker, width: 1.5, dash: "dash" },
+      },
+    ],
+  });
+  return window.Plotly.newPlot("histogram-plot", [trace], layout, PLOT_CONFIG);
+}
+
+const QUANTILES = [
+  ["min", "Minimum"],
+  ["p05", "5th percentile"],
+  ["p25", "25th percentile"],
+  ["median", "Median"],
+  ["mean", "Mean"],
+  ["p75", "75th percentile"],
+  ["p95", "95th percentile"],
+  ["max", "Maximum"],
+];
+
+function quantileTable(result) {
+  const body = document.querySelector("#quantiles tbody");
+  body.replaceChildren(
+    ...QUANTILES.map(([key, label]) =>
+      element(
+        "tr",
+        { "data-stat": key },
+        element("th", { scope: "row", text: label }),
+        element("td", { class: "num", text: formatMinutes(result.flight_time_min[key]) }),
+      ),
+    ),
+  );
+}
+
+function metaList(result) {
+  const entries = [
+    ["Runs", formatInteger(result.runs)],
+    ["Still flying at the time limit", formatInteger(result.censored)],
+    ["Engine", result.engine],
+    ["Model version", result.model_version],
+    ["Request hash", result.request_hash],
+    ...Object.entries(result.timings_s || {}).map(([stage, seconds]) => [`Time: ${stage}`, `${seconds.toFixed(2)} s`]),
+  ];
+  document.getElementById("result-meta").replaceChildren(
+    ...entries.flatMap(([term, value]) => [element("dt", { text: term }), element("dd", { text: String(value) })]),
+  );
+  document.getElementById("result-warnings").replaceChildren(
+    ...(result.warnings || []).map((warning) => element("li", { class: "warning", text: warning })),
+  );
+}
+
+/** The request, one table per block; values that differ from the study's default case are marked. */
+function parameterTables(request) {
+  const defaultsFlat = flatten(defaults);
+  const groups = new Map();
+  for (const [path, value] of flatten(request)) {
+    if (path === "label") continue; // shown in the title
+    const dot = path.indexOf(".");
+    const block = dot < 0 ? "date and duration" : path.slice(0, dot);
+    const key = dot < 0 ? path : path.slice(dot + 1);
+    if (!groups.has(block)) groups.set(block, []);
+    groups.get(block).push([path, key, value]);
+  }
+  const tables = [];
+  for (const [block, rows] of groups) {
+    tables.push(
+      element(
+        "table",
+        { class: "parameter-table" },
+        element("caption", { text: block.replace(/_/g, " ") }),
+        element(
+          "tbody",
+          {},
+          ...rows.map(([path, key, value]) => {
+            const changed = defaultsFlat.has(path) && !sameValue(defaultsFlat.get(path), value);
+            return element(
+              "tr",
+              { "data-path": path, class: changed ? "changed" : null },
+              element("th", { scope: "row", text: key }),
+              element("td", {}, formatValue(value), changed ? element("mark", { text: "changed" }) : null),
+            );
+          }),
+        ),
+      ),
+    );
+  }
+  document.getElementById("parameters").replaceChildren(...tables);
+}
+
+function showResult(result) {
+  const theme = plotTheme();
+  const { required_duration_min: required, probability, ci95 } = result.success;
+  document.getElementById("required-duration").textContent = formatMinutes(required);
+  const value = document.getElementById("success-probability");
+  value.textContent = formatPercent(probability);
+  value.dataset.probability = String(probability);
+  document.getElementById("success-ci").textContent = `95 % interval: ${formatInterval(ci95)}`;
+  const median = formatMinutes(result.flight_time_min.median);
+  document.getElementById("result-summary").textContent =
+    `Over ${formatInteger(result.runs)} runs; median flight time ${median} min.`;
+  resultBlock.hidden = false;
+  quantileTable(result);
+  metaList(result);
+  parameterTables(result.request);
+  Promise.all([survivalPlot(result, theme), histogramPlot(result, theme)]).then(() => {
+    root.dataset.plotted = "true";
+  });
+}
+
+follow();

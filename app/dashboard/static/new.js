@@ -1,0 +1,282 @@
+// The new-mission form: reads every [data-path] input into a MissionRequest, posts it, and shows
+// the API's 422 messages next to the fields they name.
+import { api, element, initApiKey, missionPath, shortId } from "./common.js";
+
+initApiKey();
+
+const form = document.getElementById("mission-form");
+const summary = document.getElementById("form-errors");
+const summaryList = document.getElementById("form-errors-list");
+const submitButton = document.getElementById("submit-mission");
+const submitState = document.getElementById("submit-state");
+const presetSelect = document.getElementById("location-preset");
+const locationPresets = JSON.parse(document.getElementById("location-presets").textContent);
+const cloudPresets = JSON.parse(document.getElementById("cloud-presets").textContent);
+
+const inputs = [...form.querySelectorAll("[data-path]")];
+const byPath = new Map(inputs.map((input) => [input.dataset.path, input]));
+
+function labelOf(input) {
+  const label = form.querySelector(`label[for="${input.id}"]`);
+  return label ? label.textContent.trim() : input.dataset.path;
+}
+
+// ---------------------------------------------------------------- reading and filling
+
+/** The JSON value of one input, or {error} when it cannot be read as its kind. */
+function readInput(input) {
+  const kind = input.dataset.kind;
+  const nullable = input.dataset.nullable === "true";
+  if (kind === "boolean") return { value: input.checked !== (input.dataset.inverted === "true") };
+  const raw = input.value.trim();
+  if (kind === "number" || kind === "integer") {
+    if (input.validity.badInput) return { error: "Enter a number." };
+    // An empty required number goes as null so the API's own message names the field.
+    if (raw === "") return { value: null };
+    if (kind === "integer" && /^-?\d+$/.test(raw) && !Number.isSafeInteger(Number(raw))) {
+      // Beyond 2^53 a JavaScript number would change the value; the API reads the digits exactly.
+      return { value: raw };
+    }
+    return { value: Number(raw) };
+  }
+  if (kind === "json") {
+    if (raw === "") return { value: null };
+    try {
+      return { value: JSON.parse(raw) };
+    } catch {
+      return { error: "Not valid JSON, e.g. [[0, 0], [250, 0], [250, 250]]." };
+    }
+  }
+  if (raw === "" && (nullable || kind === "choice")) return { value: null };
+  return { value: kind === "text" ? input.value : raw };
+}
+
+function setPath(target, path, value) {
+  const keys = path.split(".");
+  let node = target;
+  for (const key of keys.slice(0, -1)) node = node[key] ??= {};
+  node[keys.at(-1)] = value;
+}
+
+function getPath(source, path) {
+  return path.split(".").reduce((node, key) => (node == null ? undefined : node[key]), source);
+}
+
+function collect() {
+  const request = {};
+  const errors = [];
+  for (const input of inputs) {
+    const read = readInput(input);
+    if ("error" in read) errors.push({ input, message: read.error });
+    else setPath(request, input.dataset.path, read.value);
+  }
+  return { request, errors };
+}
+
+function fillInput(input, value) {
+  const kind = input.dataset.kind;
+  if (kind === "boolean") input.checked = Boolean(value) !== (input.dataset.inverted === "true");
+  else if (value === null || value === undefined) input.value = "";
+  else if (kind === "json") input.value = JSON.stringify(value);
+  else input.value = String(value);
+}
+
+function fill(request) {
+  for (const input of inputs) {
+    const value = getPath(request, input.dataset.path);
+    if (value !== undefined) fillInput(input, value);
+  }
+  syncDependents();
+}
+
+// ---------------------------------------------------------------- presets and dependent inputs
+
+const LOCATION_KEYS = ["name", "latitude_deg", "longitude_deg", "standard_meridian_deg", "elevation_m", "climate"];
+
+function matchingPreset() {
+  return locationPresets.findIndex((preset) =>
+    LOCATION_KEYS.every((key) => {
+      const input = byPath.get(`location.${key}`);
+      if (!input) return true;
+      return typeof preset[key] === "number" ? Number(input.value) === preset[key] : input.value === preset[key];
+    }),
+  );
+}
+
+presetSelect.addEventListener("change", () => {
+  if (presetSelect.value === "custom") return;
+  const preset = locationPresets[Number(presetSelect.value)];
+  for (const key of LOCATION_KEYS) {
+    const input = byPath.get(`location.${key}`);
+    if (input) fillInput(input, preset[key]);
+  }
+});
+
+for (const key of LOCATION_KEYS) {
+  byPath.get(`location.${key}`)?.addEventListener("input", () => {
+    const index = matchingPreset();
+    presetSelect.value = index < 0 ? "custom" : String(index);
+  });
+}
+
+const clearSky = byPath.get("clouds.enabled");
+const cloudPreset = byPath.get("clouds.preset");
+const cloudHint = document.getElementById("cloud-preset-hint");
+
+function syncDependents() {
+  const index = matchingPreset();
+  presetSelect.value = index < 0 ? "custom" : String(index);
+  const clouds = clearSky.checked !== (clearSky.dataset.inverted === "true");
+  for (const input of inputs) {
+    if (input.dataset.path.startsWith("clouds.") && input !== clearSky) input.disabled = !clouds;
+  }
+  const modifiers = cloudPresets[cloudPreset.value];
+  cloudHint.textContent = !clouds
+    ? "Clear sky: the cloud settings are not used."
+    : modifiers
+      ? `Irradiance modifiers of this cloud type: k_DNI,min = ${modifiers.k_dni_min}, k_DHI,max = ${modifiers.k_dhi_max}.`
+      : "";
+}
+
+clearSky.addEventListener("change", syncDependents);
+cloudPreset.addEventListener("change", syncDependents);
+form.addEventListener("reset", () => {
+  clearErrors();
+  // The reset event fires before the browser restores the values.
+  setTimeout(syncDependents, 0);
+});
+
+// ---------------------------------------------------------------- errors
+
+function clearErrors() {
+  summary.hidden = true;
+  summaryList.replaceChildren();
+  for (const box of form.querySelectorAll(".field-error")) {
+    box.hidden = true;
+    box.textContent = "";
+  }
+  for (const input of form.querySelectorAll("[aria-invalid]")) input.removeAttribute("aria-invalid");
+  for (const field of form.querySelectorAll(".has-error")) field.classList.remove("has-error");
+}
+
+function reveal(node) {
+  const details = node.closest("details");
+  if (details) details.open = true;
+}
+
+function markField(input, message) {
+  const box = document.getElementById(`${input.id}-error`);
+  box.textContent = box.hidden || !box.textContent ? message : `${box.textContent} ${message}`;
+  box.hidden = false;
+  input.setAttribute("aria-invalid", "true");
+  input.closest(".field")?.classList.add("has-error");
+  reveal(input);
+}
+
+/**
+ * The input a 422 error belongs to: its loc, or the longest prefix of it that is a field (an
+ * item of a list); for an error of a whole block, the block's field its message starts from.
+ */
+function inputFor(path, message) {
+  for (let n = path.length; n > 0; n -= 1) {
+    const input = byPath.get(path.slice(0, n).join("."));
+    if (input) return input;
+  }
+  const block = path.join(".");
+  if (!block) return null;
+  let best = null;
+  let bestAt = Infinity;
+  for (const input of inputs) {
+    if (!input.dataset.path.startsWith(`${block}.`)) continue;
+    const leaf = input.dataset.path.slice(block.length + 1);
+    const at = message.search(new RegExp(`\\b${leaf.replace(/[.*+?^${}()|[\]\\]/g, "\\$&")}\\b`));
+    if (at >= 0 && at < bestAt) {
+      best = input;
+      bestAt = at;
+    }
+  }
+  return best;
+}
+
+function showErrors(errors) {
+  // errors: [{input?, path?, message}]
+  summaryList.replaceChildren();
+  for (const { input, path, message } of errors) {
+    let target = null;
+    if (input) {
+      markField(input, message);
+      target = input;
+    } else if (path && path.length) {
+      const box = document.getElementById(`g-${path.join("-")}-error`);
+      if (box) {
+        box.textContent = message;
+        box.hidden = false;
+        reveal(box);
+      }
+    }
+    const text = target ? `${labelOf(target)}: ${message}` : path && path.length ? `${path.join(".")}: ${message}` : message;
+    const item = target ? element("a", { href: `#${target.id}`, text }) : document.createTextNode(text);
+    summaryList.append(element("li", {}, item));
+  }
+  summary.hidden = false;
+  summary.focus();
+}
+
+function apiErrors(detail) {
+  return detail.map((error) => {
+    const loc = Array.isArray(error.loc) ? error.loc.map(String) : [];
+    const path = loc[0] === "body" ? loc.slice(1) : loc;
+    const message = String(error.msg || "invalid value").replace(/^Value error, /, "");
+    return { input: inputFor(path, message), path, message };
+  });
+}
+
+for (const input of inputs) {
+  input.addEventListener("input", () => {
+    if (!input.hasAttribute("aria-invalid")) return;
+    input.removeAttribute("aria-invalid");
+    input.closest(".field")?.classList.remove("has-error");
+    document.getElementById(`${input.id}-error`).hidden = true;
+  });
+}
+
+// ---------------------------------------------------------------- submit
+
+form.addEventListener("submit", async (event) => {
+  event.preventDefault();
+  clearErrors();
+  const { request, errors } = collect();
+  if (errors.length) {
+    showErrors(errors);
+    return;
+  }
+  submitButton.disabled = true;
+  submitState.textContent = "Submitting…";
+  try {
+    const { data } = await api("/api/v1/missions", { method: "POST", body: request });
+    submitState.textContent = "Accepted; opening the mission…";
+    window.location.assign(`/missions/${encodeURIComponent(data.id)}`);
+  } catch (error) {
+    submitButton.disabled = false;
+    submitState.textContent = "";
+    if (error.status === 422 && Array.isArray(error.payload?.detail)) showErrors(apiErrors(error.payload.detail));
+    else showErrors([{ message: error.message }]);
+  }
+});
+
+// ---------------------------------------------------------------- start from an earlier mission
+
+async function startFrom(id) {
+  submitState.textContent = `Loading the request of mission ${shortId(id)}…`;
+  try {
+    const { data } = await api(missionPath(id, "/result"));
+    fill(data.request);
+    submitState.textContent = `Filled in from mission ${shortId(id)}.`;
+  } catch (error) {
+    submitState.textContent = `Could not load mission ${shortId(id)}: ${error.message}`;
+  }
+}
+
+syncDependents();
+const from = new URLSearchParams(window.location.search).get("from");
+if (from) startFrom(from);

@@ -1,0 +1,260 @@
+"""The dashboard in a real browser against a real ``sortie serve``: form, mission, list, compare, keys."""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+from typing import Any
+
+import pytest
+
+from app.dashboard.form import mission_form
+from simcore.request import MissionRequest
+
+pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
+
+#: Above 2**53, where a JavaScript number could no longer hold the seed exactly.
+BIG_SEED = 2**53 + 1
+
+#: Quick missions: clear sky, few runs.
+QUICK = {"clouds": {"enabled": False}, "monte_carlo": {"runs": 500}}
+
+
+def percent_text(p: float) -> str:
+    """What the page shows for a probability (``formatPercent`` in common.js)."""
+    if p == 0:
+        return "0 %"
+    if p == 1:
+        return "100 %"
+    if p < 0.0005:
+        return "< 0.1 %"
+    if p > 0.9995:
+        return "> 99.9 %"
+    return f"{p * 100:.1f} %"
+
+
+def mission_id_of(page: Any) -> str:
+    match = re.search(r"/missions/([A-Za-z0-9_-]+)$", page.url)
+    assert match, page.url
+    return match.group(1)
+
+
+def plot_data(page: Any, selector: str) -> list[dict[str, Any]]:
+    """The traces Plotly drew in a graph div (its ``data``), as plain JSON."""
+    return page.evaluate(f"() => JSON.parse(JSON.stringify(document.querySelector('{selector}').data))")
+
+
+def test_untouched_form_submits_the_default_case(server: Any, new_page: Any) -> None:
+    page = new_page(server)
+    page.goto("/")
+    page.click("#submit-mission")
+    page.wait_for_url(re.compile(r"/missions/[A-Za-z0-9_-]+$"))
+    mission = server.mission(mission_id_of(page))
+    # The hash covers every field with its default filled in: equal hashes, equal requests.
+    assert mission["request_hash"] == MissionRequest().request_hash()
+    assert mission["progress"]["runs_total"] == MissionRequest().monte_carlo.runs
+    page.wait_for_selector("#mission-status-badge:text-matches('queued|running|succeeded')")
+    server.http.delete(f"/api/v1/missions/{mission['id']}")  # free the worker for the next tests
+
+
+def test_every_request_field_is_in_the_form_once(server: Any, new_page: Any) -> None:
+    page = new_page(server)
+    page.goto("/")
+    paths = page.eval_on_selector_all("#mission-form [data-path]", "nodes => nodes.map(n => n.dataset.path)")
+    leaves = {f.name for f in mission_form().fields()}
+    assert sorted(paths) == sorted(leaves)
+    assert "design.solar_coverage" in leaves and "mission.diamond.leg_m" in leaves
+
+
+def test_submitted_mission_shows_its_answer(server: Any, new_page: Any) -> None:
+    page = new_page(server)
+    page.goto("/")
+    page.fill("#f-label", "clear sky, 500 runs")
+    page.check("#f-clouds-enabled")  # "clear sky (no clouds)"
+    assert page.is_disabled("#f-clouds-preset")
+    page.fill("#f-monte_carlo-runs", "500")
+    page.fill("#f-monte_carlo-seed", str(BIG_SEED))
+    page.click("#submit-mission")
+    page.wait_for_url(re.compile(r"/missions/[A-Za-z0-9_-]+$"))
+    mission_id = mission_id_of(page)
+    result = server.result(mission_id)
+    page.wait_for_selector("#mission[data-plotted=true]", timeout=30_000)
+
+    assert result["request"]["monte_carlo"]["seed"] == BIG_SEED
+    assert result["request"]["clouds"]["enabled"] is False
+    assert result["request"]["label"] == "clear sky, 500 runs"
+    assert result["runs"] == 500
+
+    success = result["success"]
+    shown = page.locator("#success-probability")
+    assert float(shown.get_attribute("data-probability")) == success["probability"]
+    assert shown.text_content() == percent_text(success["probability"])
+    assert page.text_content("#required-duration") == f"{success['required_duration_min']:.1f}"
+    low, high = success["ci95"]
+    assert page.text_content("#success-ci") == f"95 % interval: {percent_text(low)} – {percent_text(high)}"
+
+    traces = {trace["name"]: trace for trace in plot_data(page, "#survival-plot")}
+    curve = traces["S(t)"]
+    assert curve["x"] == result["survival"]["t_min"]
+    assert curve["y"] == result["survival"]["probability"]
+    assert "P(still flying at t)" in curve["hovertemplate"]
+    assert traces["95 % band"]["y"] == result["survival"]["ci95_low"]
+    assert traces["95 % band (upper)"]["y"] == result["survival"]["ci95_high"]
+    marker = traces[f"Required {success['required_duration_min']:.1f} min"]
+    assert marker["x"] == [success["required_duration_min"]]
+    assert marker["y"] == [success["probability"]]
+    assert page.locator("#survival-plot .scatterlayer .trace").count() == 4  # drawn, not only declared
+
+    (bars,) = plot_data(page, "#histogram-plot")
+    assert bars["y"] == result["histogram"]["probability"]
+    assert set(bars["width"]) == {1.0}  # 1-min bins
+
+    median = page.text_content("#quantiles tr[data-stat=median] td")
+    assert median == f"{result['flight_time_min']['median']:.1f}"
+    seed_row = page.locator("#parameters tr[data-path='monte_carlo.seed'] td")
+    assert seed_row.text_content().startswith(str(BIG_SEED))
+
+    downloaded = page.request.get(page.get_attribute("#download-result", "href"))
+    assert downloaded.json() == result
+    samples = page.request.get(page.get_attribute("#download-samples", "href"))
+    rows = list(csv.DictReader(io.StringIO(samples.text())))
+    assert len(rows) == 500
+    assert max(float(r["flight_time_min"]) for r in rows) == pytest.approx(result["flight_time_min"]["max"])
+
+
+def test_invalid_values_are_shown_next_to_their_fields(server: Any, new_page: Any) -> None:
+    page = new_page(server)
+    page.goto("/")
+    page.fill("#f-design-solar_coverage", "1.5")
+    # A block-level rule: the message names mean_cloudy_h (MODEL.md §4.2, t₀ ≥ t_min + Δt).
+    page.fill("#f-clouds-mean_cloudy_h", "0.2")
+    page.click("#advanced summary")
+    page.fill("#f-mission-airspeed_ms", "30")
+    page.click("#advanced summary")  # closed again: an error inside must reopen it
+    page.click("#submit-mission")
+
+    error = page.locator("#f-design-solar_coverage-error")
+    error.wait_for(state="visible")
+    assert "less than or equal to 1" in error.text_content()
+    assert page.get_attribute("#f-design-solar_coverage", "aria-invalid") == "true"
+    # Next to the field: in the same field box as its input.
+    field = page.locator(".field[data-field='design.solar_coverage']")
+    assert field.locator("#f-design-solar_coverage-error").is_visible()
+
+    cloudy = page.locator("#f-clouds-mean_cloudy_h-error")
+    assert cloudy.is_visible() and "mean_cloudy_h must be >=" in cloudy.text_content()
+    airspeed = page.locator("#f-mission-airspeed_ms-error")
+    assert airspeed.is_visible() and "less than or equal to 25" in airspeed.text_content()
+    assert page.get_attribute("#advanced", "open") is not None
+
+    summary = page.locator("#form-errors")
+    assert summary.is_visible()
+    assert summary.locator("a[href='#f-design-solar_coverage']").count() == 1
+    assert page.url.rstrip("/") == server.url  # nothing was submitted
+
+    page.fill("#f-design-solar_coverage", "0.3")  # editing a field clears its mark
+    assert not error.is_visible()
+
+
+def test_list_shows_live_progress_and_cancels(server: Any, new_page: Any) -> None:
+    # Long enough to still be running when the button is pressed (the server's largest batch).
+    long_id = server.submit({"label": "long mission", "monte_carlo": {"runs": 200_000}})
+    page = new_page(server)
+    page.goto("/missions")
+    row = page.locator(f"tr[data-mission-id='{long_id}']")
+    row.wait_for()
+    assert row.locator("a").text_content() == "long mission"
+    # The bar moves without a reload.
+    page.wait_for_function(
+        f"() => document.querySelector(\"tr[data-mission-id='{long_id}'] progress\").value > 0", timeout=30_000
+    )
+    assert row.locator(".badge").text_content() == "running"
+    row.get_by_role("button", name="Cancel mission long mission").click()
+    row.locator(".badge", has_text="cancelled").wait_for()
+    assert server.mission(long_id)["status"] == "cancelled"
+    assert not row.get_by_role("button", name="Cancel mission long mission").is_visible()
+
+    quick_id = server.submit({**QUICK, "label": "quick mission"})
+    success = server.result(quick_id)["success"]
+    quick_row = page.locator(f"tr[data-mission-id='{quick_id}']")
+    quick_row.locator(".badge", has_text="succeeded").wait_for()
+    assert page.locator("#missions-body tr").first.get_attribute("data-mission-id") == quick_id  # newest first
+    quick_row.locator("strong").wait_for()
+    assert quick_row.locator("strong").text_content() == percent_text(success["probability"])
+
+
+def test_mission_page_follows_a_running_mission(server: Any, new_page: Any) -> None:
+    mission_id = server.submit({"label": "followed", "monte_carlo": {"runs": 200_000, "seed": 7}})
+    page = new_page(server)
+    page.goto(f"/missions/{mission_id}")
+    page.wait_for_function("() => document.getElementById('mission-progress').value > 0", timeout=30_000)
+    assert page.is_visible("#progress-block")
+    assert page.is_hidden("#result")
+    assert re.match(r"Running: [\d,]+ of 200,000 runs", page.text_content("#mission-status"))
+    page.click("#mission-cancel")
+    page.locator("#mission-status-badge", has_text="cancelled").wait_for()
+    assert server.mission(mission_id)["status"] == "cancelled"
+    assert page.is_hidden("#progress-block")
+
+
+def test_compare_draws_one_curve_per_mission(server: Any, new_page: Any) -> None:
+    presets = ["near_clear", "light", "moderate", "heavy"]
+    ids = [
+        server.submit({"label": f"{p} clouds", "clouds": {"preset": p}, "monte_carlo": {"runs": 500}}) for p in presets
+    ]
+    results = [server.result(i) for i in ids]
+    page = new_page(server)
+    page.goto("/missions")
+    for mission_id in ids:
+        page.check(f"tr[data-mission-id='{mission_id}'] input[type=checkbox]")
+    page.click("#compare-selected")
+    page.wait_for_selector("#compare[data-plotted=true]", timeout=30_000)
+
+    shown = page.get_attribute("#compare", "data-mission-ids").split(",")
+    assert sorted(shown) == sorted(ids)
+    traces = plot_data(page, "#compare-plot")
+    assert len(traces) == len(ids)
+    by_id = dict(zip(ids, zip(presets, results, strict=True), strict=True))
+    for mission_id, trace in zip(shown, traces, strict=True):
+        preset, result = by_id[mission_id]
+        # Only the cloud type differs between the requests (the label does not count).
+        assert trace["name"] == f"clouds.preset = {preset}"
+        assert trace["y"] == result["survival"]["probability"]
+    assert page.locator("#compare-plot .scatterlayer .trace").count() == len(ids)
+    assert page.locator("#compare-table tbody tr").count() == len(ids)
+    assert page.locator("#compare-table thead th").all_text_contents()[1] == "clouds.preset"
+
+
+def test_api_key_is_pasted_once_and_sent(keyed_server: Any, new_page: Any) -> None:
+    page = new_page(keyed_server)
+    page.goto("/")
+    assert page.is_visible("#api-key-form")
+    page.fill("#f-monte_carlo-runs", "500")
+    page.click("#submit-mission")
+    page.locator("#form-errors", has_text="needs an API key").wait_for()
+
+    page.fill("#api-key", keyed_server.api_key)
+    page.click("#api-key-form button[type=submit]")
+    assert page.evaluate("() => localStorage.getItem('sortie.apiKey')") == keyed_server.api_key
+    page.click("#submit-mission")
+    page.wait_for_url(re.compile(r"/missions/[A-Za-z0-9_-]+$"))
+    mission = keyed_server.mission(mission_id_of(page))
+    assert mission["progress"]["runs_total"] == 500
+
+    page.reload()  # the key stays in this browser
+    page.click("#mission-cancel")
+    page.locator("#mission-status-badge", has_text="cancelled").wait_for()
+    assert keyed_server.mission(mission["id"])["status"] == "cancelled"
+
+
+def test_edit_and_run_again_starts_from_the_mission(server: Any, new_page: Any) -> None:
+    mission_id = server.submit({**QUICK, "design": {"solar_coverage": 0.45}, "start_time_lst": "10:30"})
+    server.result(mission_id)
+    page = new_page(server)
+    page.goto(f"/?from={mission_id}")
+    page.locator("#submit-state", has_text="Filled in from mission").wait_for()
+    assert page.input_value("#f-design-solar_coverage") == "0.45"
+    assert page.input_value("#f-start_time_lst") == "10:30"
+    assert page.is_checked("#f-clouds-enabled")
+    assert page.input_value("#f-monte_carlo-runs") == "500"
