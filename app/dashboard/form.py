@@ -294,10 +294,16 @@ def request_fields(request: MissionRequest | None = None) -> FormGroup:
     return _group(schema, schema, request.model_dump(mode="json"), "", "Mission request")
 
 
-def mission_form(request: MissionRequest | None = None) -> MissionForm:
-    """The form of the new-mission page, valued from ``request`` (default: the study's case)."""
+def mission_form(request: MissionRequest | None = None, max_runs: int | None = None) -> MissionForm:
+    """The form of the new-mission page, valued from ``request`` (default: the study's case).
+
+    ``max_runs`` is the server's own cap on ``monte_carlo.runs`` when it is below the schema's.
+    """
     everything = request_fields(request)
     by_name = {f.name: f for f in everything.walk()}
+    runs = by_name["monte_carlo.runs"]
+    if max_runs is not None and (runs.maximum is None or max_runs < runs.maximum):
+        by_name[runs.name] = replace(runs, maximum=max_runs)
     sections = tuple(
         (title, tuple(replace(by_name[name], inverted=name in INVERTED) for name in names)) for title, names in SECTIONS
     )

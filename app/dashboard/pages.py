@@ -33,7 +33,6 @@ _MISSION_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 _CONTENT_TYPES = {
     ".js": "text/javascript; charset=utf-8",
     ".css": "text/css; charset=utf-8",
-    ".svg": "image/svg+xml",
 }
 
 router = APIRouter(include_in_schema=False)
@@ -74,11 +73,12 @@ def _page(request: Request, template: str, page: str, **context: Any) -> HTMLRes
 @router.get("/", response_class=HTMLResponse)
 def new_mission_page(request: Request) -> HTMLResponse:
     """The new-mission form, filled with the study's default case."""
+    settings = getattr(request.app.state, "settings", None)
     return _page(
         request,
         "new.html",
         "new",
-        form=mission_form(),
+        form=mission_form(max_runs=settings.max_runs_per_request if settings is not None else None),
         location_presets=location_presets(),
         cloud_presets=cloud_presets(),
     )

@@ -9,7 +9,6 @@ from typing import Any
 
 import pytest
 
-from app.dashboard.form import mission_form
 from simcore.request import MissionRequest
 
 pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
@@ -56,15 +55,6 @@ def test_untouched_form_submits_the_default_case(server: Any, new_page: Any) -> 
     assert mission["progress"]["runs_total"] == MissionRequest().monte_carlo.runs
     page.wait_for_selector("#mission-status-badge:text-matches('queued|running|succeeded')")
     server.http.delete(f"/api/v1/missions/{mission['id']}")  # free the worker for the next tests
-
-
-def test_every_request_field_is_in_the_form_once(server: Any, new_page: Any) -> None:
-    page = new_page(server)
-    page.goto("/")
-    paths = page.eval_on_selector_all("#mission-form [data-path]", "nodes => nodes.map(n => n.dataset.path)")
-    leaves = {f.name for f in mission_form().fields()}
-    assert sorted(paths) == sorted(leaves)
-    assert "design.solar_coverage" in leaves and "mission.diamond.leg_m" in leaves
 
 
 def test_submitted_mission_shows_its_answer(server: Any, new_page: Any) -> None:

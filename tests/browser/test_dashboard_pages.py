@@ -189,6 +189,14 @@ def test_compare_page_keeps_only_mission_ids(client: TestClient) -> None:
     assert 'data-mission-ids="abc,def"' in page
 
 
+def test_runs_are_capped_at_the_servers_limit() -> None:
+    runs = next(f for f in mission_form(max_runs=200_000).fields() if f.name == "monte_carlo.runs")
+    assert (runs.maximum, runs.range_text) == (200_000, "1 to 200,000")
+    # A cap above the schema's own leaves the schema's.
+    runs = next(f for f in mission_form(max_runs=5_000_000).fields() if f.name == "monte_carlo.runs")
+    assert runs.maximum == 1_000_000
+
+
 def test_api_key_box_appears_when_keys_are_configured(tmp_path: Path) -> None:
     app = FastAPI()
     app.state.settings = Settings(database_url=f"sqlite:///{tmp_path / 'x.db'}", api_keys=["secret"])
@@ -197,3 +205,4 @@ def test_api_key_box_appears_when_keys_are_configured(tmp_path: Path) -> None:
     assert 'id="api-key-form"' in page
     assert 'data-auth-required="true"' in page
     assert "secret" not in page
+    assert 'id="f-monte_carlo-runs"' in page and 'max="200000"' in page  # the server's cap
