@@ -70,20 +70,22 @@ class Worker:
     def __init__(
         self,
         settings: Settings,
-        stop: StopSignal,
+        stop: StopSignal | None = None,
+        *,
+        interrupted: Callable[[], bool] = lambda: False,
         worker_id: str | None = None,
-        parent_alive: Callable[[], bool] = lambda: True,
     ) -> None:
         self.settings = settings
         self.worker_id = worker_id or new_worker_id()
         self.queue = MissionQueue(create_db_engine(settings), settings)
-        self._stop = stop
-        self._parent_alive = parent_alive
+        self._stop = stop if stop is not None else threading.Event()
+        self._interrupted = interrupted
         self._current: ShardRun | None = None
         self._finished = threading.Event()
 
     def stopping(self) -> bool:
-        return self._stop.is_set() or not self._parent_alive()
+        """Asked to stop: through the event (a supervisor) or ``interrupted`` (a signal, a dead parent)."""
+        return self._stop.is_set() or self._interrupted()
 
     def run(self) -> None:
         """Work until asked to stop; the shard in hand is finished within the grace period or released."""
@@ -119,7 +121,9 @@ class Worker:
                 lease.request, lease.run_start, lease.run_stop, progress=run.progress, should_stop=run.should_stop
             )
         except montecarlo.Cancelled:
-            if not run.lost:
+            if run.lost:
+                log.info("stopped shard %s of mission %s: its lease is gone", lease.number, lease.mission_id)
+            else:
                 self.queue.release(lease)
                 log.info("released shard %s of mission %s on shutdown", lease.number, lease.mission_id)
             return None

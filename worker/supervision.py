@@ -32,22 +32,35 @@ def configure_logging() -> None:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(processName)s %(name)s: %(message)s")
 
 
-def stop_on_signals(stop: StopSignal) -> None:
-    """SIGTERM and SIGINT ask the current process to stop gracefully."""
+class Interruption:
+    """Remembers that SIGTERM or SIGINT arrived: the process should stop gracefully.
 
-    def _handler(_signum: int, _frame: Any) -> None:
-        stop.set()
+    The handler only sets a flag. It runs on the main thread between two bytecodes, possibly while
+    that thread holds an event's internal lock, so setting an event from it could deadlock.
+    """
 
-    signal.signal(signal.SIGTERM, _handler)
-    signal.signal(signal.SIGINT, _handler)
+    def __init__(self) -> None:
+        self.requested = False
+        signal.signal(signal.SIGTERM, self._handle)
+        signal.signal(signal.SIGINT, self._handle)
+
+    def _handle(self, _signum: int, _frame: Any) -> None:
+        self.requested = True
+
+    def __call__(self) -> bool:
+        return self.requested
 
 
 def worker_process_main(settings: Settings, stop: StopSignal) -> None:
     """Entry point of a spawned worker process; it also stops when its parent disappears."""
     configure_logging()
-    stop_on_signals(stop)
+    interruption = Interruption()
     parent = multiprocessing.parent_process()
-    Worker(settings, stop, parent_alive=parent.is_alive if parent is not None else lambda: True).run()
+
+    def interrupted() -> bool:
+        return interruption.requested or (parent is not None and not parent.is_alive())
+
+    Worker(settings, stop, interrupted=interrupted).run()
 
 
 class Supervisor:

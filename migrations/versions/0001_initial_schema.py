@@ -40,11 +40,13 @@ def upgrade() -> None:
         _timestamp("created_at", nullable=False),
         _timestamp("started_at", nullable=True),
         _timestamp("finished_at", nullable=True),
-        sa.CheckConstraint(f"status IN ({STATUSES})", name="ck_missions_status"),
-        sa.CheckConstraint("runs_total >= 1", name="ck_missions_runs_total"),
-        sa.CheckConstraint("status IN ('queued', 'cancelled') OR started_at IS NOT NULL", name="ck_missions_started"),
-        sa.CheckConstraint(f"({TERMINAL}) = (finished_at IS NOT NULL)", name="ck_missions_finished"),
-        sa.CheckConstraint("status != 'failed' OR error IS NOT NULL", name="ck_missions_failure_explained"),
+        sa.CheckConstraint(f"status IN ({STATUSES})", name=op.f("ck_missions_status")),
+        sa.CheckConstraint("runs_total >= 1", name=op.f("ck_missions_runs_total")),
+        sa.CheckConstraint(
+            "status IN ('queued', 'cancelled') OR started_at IS NOT NULL", name=op.f("ck_missions_started")
+        ),
+        sa.CheckConstraint(f"({TERMINAL}) = (finished_at IS NOT NULL)", name=op.f("ck_missions_finished")),
+        sa.CheckConstraint("status != 'failed' OR error IS NOT NULL", name=op.f("ck_missions_failure_explained")),
         sa.PrimaryKeyConstraint("id", name="pk_missions"),
     )
     op.create_index("ix_missions_created", "missions", ["created_at", "id"])
@@ -78,19 +80,19 @@ def upgrade() -> None:
         sa.Column("last_error", sa.Text(), nullable=True),
         _timestamp("started_at", nullable=True),
         _timestamp("finished_at", nullable=True),
-        sa.CheckConstraint(f"status IN ({STATUSES})", name="ck_shards_status"),
-        sa.CheckConstraint("run_start >= 0 AND run_stop > run_start", name="ck_shards_run_range"),
-        sa.CheckConstraint("runs_done >= 0 AND runs_done <= run_stop - run_start", name="ck_shards_runs_done"),
-        sa.CheckConstraint("attempts >= 0", name="ck_shards_attempts"),
+        sa.CheckConstraint(f"status IN ({STATUSES})", name=op.f("ck_shards_status")),
+        sa.CheckConstraint("run_start >= 0 AND run_stop > run_start", name=op.f("ck_shards_run_range")),
+        sa.CheckConstraint("runs_done >= 0 AND runs_done <= run_stop - run_start", name=op.f("ck_shards_runs_done")),
+        sa.CheckConstraint("attempts >= 0", name=op.f("ck_shards_attempts")),
         sa.CheckConstraint(
             "(status = 'running') = (lease_token IS NOT NULL AND lease_owner IS NOT NULL "
             "AND lease_expires_at IS NOT NULL)",
-            name="ck_shards_lease_iff_running",
+            name=op.f("ck_shards_lease_iff_running"),
         ),
         sa.CheckConstraint(
-            "status != 'succeeded' OR runs_done = run_stop - run_start", name="ck_shards_succeeded_complete"
+            "status != 'succeeded' OR runs_done = run_stop - run_start", name=op.f("ck_shards_succeeded_complete")
         ),
-        sa.CheckConstraint(f"({TERMINAL}) = (finished_at IS NOT NULL)", name="ck_shards_finished"),
+        sa.CheckConstraint(f"({TERMINAL}) = (finished_at IS NOT NULL)", name=op.f("ck_shards_finished")),
         sa.ForeignKeyConstraint(
             ["mission_id"], ["missions.id"], name="fk_shards_mission_id_missions", ondelete="CASCADE"
         ),
@@ -105,7 +107,7 @@ def upgrade() -> None:
         sa.Column("runs", sa.Integer(), nullable=False),
         sa.Column("flight_time_min", sa.LargeBinary(), nullable=False),
         sa.Column("censored", sa.LargeBinary(), nullable=False),
-        sa.CheckConstraint("runs >= 1", name="ck_samples_runs"),
+        sa.CheckConstraint("runs >= 1", name=op.f("ck_samples_runs")),
         sa.ForeignKeyConstraint(["shard_id"], ["shards.id"], name="fk_samples_shard_id_shards", ondelete="CASCADE"),
         sa.PrimaryKeyConstraint("shard_id", name="pk_samples"),
     )

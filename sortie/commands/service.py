@@ -9,7 +9,7 @@ from __future__ import annotations
 import argparse
 import ipaddress
 import sys
-import threading
+import time
 
 from app.settings import Settings, SettingsError, load_settings
 
@@ -51,7 +51,7 @@ def serve(args: argparse.Namespace) -> int:
 
     from app.db import create_db_engine, upgrade
     from app.main import create_app
-    from worker.supervision import Supervisor, configure_logging
+    from worker.supervision import Interruption, Supervisor, configure_logging
 
     configure_logging()
     if settings.migrate_on_start:
@@ -61,6 +61,9 @@ def serve(args: argparse.Namespace) -> int:
         engine.dispose()
     supervisor = Supervisor(settings, settings.workers)
     supervisor.start()
+    # uvicorn handles SIGTERM/SIGINT while it runs and re-raises the signal after its shutdown;
+    # these handlers take that re-raise, so the process goes on to stop its workers and exit 0.
+    Interruption()
     try:
         uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info")
     finally:
@@ -74,18 +77,18 @@ def work(args: argparse.Namespace) -> int:
         return EXIT_CONFIG
 
     from worker.loop import Worker
-    from worker.supervision import Supervisor, configure_logging, stop_on_signals
+    from worker.supervision import Interruption, Supervisor, configure_logging
 
     configure_logging()
-    stop = threading.Event()
-    stop_on_signals(stop)
+    interruption = Interruption()
     if args.concurrency == 1:
         # One worker: this process computes (a kill reaches the computation itself).
-        Worker(settings, stop).run()
+        Worker(settings, interrupted=interruption).run()
         return 0
     supervisor = Supervisor(settings, args.concurrency)
     supervisor.start()
-    stop.wait()
+    while not interruption.requested:
+        time.sleep(0.2)
     supervisor.stop()
     return 0
 

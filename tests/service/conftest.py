@@ -15,7 +15,6 @@ import signal
 import socket
 import subprocess
 import sys
-import threading
 import time
 import uuid
 from collections.abc import Callable, Iterator
@@ -37,6 +36,8 @@ from app.settings import Settings
 from simcore.request import MissionRequest
 
 POSTGRES_URL = os.environ.get("SORTIE_TEST_POSTGRES_URL", "postgresql://postgres@127.0.0.1:5432/test")
+
+REPO = Path(__file__).resolve().parents[2]
 
 #: The ``sortie`` CLI as the service's processes run it.
 SORTIE = [sys.executable, "-m", "sortie.cli"]
@@ -169,7 +170,7 @@ def free_port() -> int:
 
 def service_env(settings: Settings) -> dict[str, str]:
     """Environment that hands ``settings`` to a ``sortie`` subprocess."""
-    env = {key: value for key, value in os.environ.items() if not key.startswith("SORTIE_")}
+    env = dict(os.environ)
     for name, value in settings.model_dump().items():
         env[f"SORTIE_{name.upper()}"] = ",".join(value) if isinstance(value, list) else str(value)
     return env
@@ -179,7 +180,12 @@ def start_sortie(args: list[str], settings: Settings, log_path: Path) -> subproc
     """A ``sortie`` process in its own process group (so a test can kill it with all its children)."""
     log = log_path.open("ab")
     return subprocess.Popen(
-        [*SORTIE, *args], env=service_env(settings), stdout=log, stderr=subprocess.STDOUT, start_new_session=True
+        [*SORTIE, *args],
+        cwd=REPO,
+        env=service_env(settings),
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        start_new_session=True,
     )
 
 
@@ -232,7 +238,7 @@ def drain(settings: Settings) -> int:
     """Compute every claimable shard in this process with the real worker code; returns how many."""
     from worker.loop import Worker
 
-    worker = Worker(settings, threading.Event())
+    worker = Worker(settings)
     done = 0
     while leases := worker.queue.claim(worker.worker_id, limit=4):
         for lease in leases:

@@ -252,7 +252,8 @@ class TestApiKeys:
 
 def test_oversize_body_is_413(database_url: str) -> None:
     settings = make_settings(database_url, max_body_bytes=2048)
-    big = body(label="x" * 400) | {"mission": {"trajectory": "waypoints", "waypoints_ne_m": [[i, i] for i in range(300)]}}
+    waypoints = [[i, i] for i in range(300)]
+    big = body(label="x" * 400) | {"mission": {"trajectory": "waypoints", "waypoints_ne_m": waypoints}}
     with TestClient(create_app(settings)) as client:
         declared = client.post(MISSIONS, json=big)
         assert declared.status_code == 413

@@ -59,6 +59,7 @@ def _succeeded(queue: MissionQueue, mission_id: str) -> MissionView:
     dependencies=[WriteAccess],
     responses={
         200: {"model": MissionAccepted, "description": "an identical request has already succeeded"},
+        400: {"model": Problem, "description": "the body cannot be decoded"},
         **_UNAUTHORIZED,
         413: {"model": Problem, "description": "request body too large"},
     },
