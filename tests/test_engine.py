@@ -23,9 +23,14 @@ CASES = {
     "light": _request(clouds={"preset": "light"}),
     "moderate": _request(clouds={"preset": "moderate"}),
     "heavy": _request(clouds={"preset": "heavy"}),
-    # 70 % coverage from a nearly full battery at noon: the charger reaches V_max (CC–CV)
+    # 70 % coverage from a nearly full small pack early in the afternoon: the charger reaches V_max
+    # (CC–CV) while the sun is high, then the declining sun drains the pack in about two hours
     "cccv": _request(
-        clouds={"enabled": False}, design={"solar_coverage": 0.7}, mission={"initial_soc": 0.97, "max_duration_h": 3.0}
+        clouds={"enabled": False},
+        start_time_lst="13:15",
+        irradiance={"sigma_shift": 0.0},
+        design={"solar_coverage": 0.7, "battery_capacity_ah": 1.0},
+        mission={"initial_soc": 0.98, "max_duration_h": 3.0},
     ),
     "uncertainty": _request(uncertainty={"battery_rel": 0.1, "pv_efficiency_rel": 0.1}),
 }
@@ -43,8 +48,9 @@ def test_fast_engine_at_the_reference_step_equals_the_reference():
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_fast_engine_agrees_with_reference_within_half_a_percent(case):
     request = CASES[case]
-    ref = simulate_runs(request, 0, 2, engine="reference")
-    fast = simulate_runs(request, 0, 2)
+    runs = 1 if case == "cccv" else 2  # the CC–CV flight is long: one run of the slow reference
+    ref = simulate_runs(request, 0, runs, engine="reference")
+    fast = simulate_runs(request, 0, runs)
     assert not ref.censored.any()
     np.testing.assert_allclose(fast.flight_time_min, ref.flight_time_min, rtol=0.005)
 
