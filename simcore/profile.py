@@ -4,8 +4,8 @@ MODEL.md §3. A :class:`FlightProfile` holds two segments sampled every ``dt_s``
 *initial* segment, flown once from the start point to the middle of the first loop leg, and the
 *loop*, flown repeatedly from there. Each holds t, φ, θ, ψ, V, the propulsion power P_P, the
 altitude above sea level and the north displacement x_n from the start point (for the latitude
-update of MODEL.md §4.4). The flown sequence is the initial segment once, then the loop repeated
-(:meth:`FlightProfile.expand`).
+update of MODEL.md §4.4), and the east displacement for maps. The flown sequence is the initial
+segment once, then the loop repeated (:meth:`FlightProfile.expand`).
 
 Two fidelities produce profiles: ``"quasi_steady"`` (trimmed legs and coordinated turns,
 :mod:`simcore.aircraft.quasi_steady`) and ``"six_dof"`` (the decoupled 6-DoF + autopilot
@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from simcore.aircraft.flight import closed_loop, continuous_flight, decoupled_flight
 from simcore.aircraft.model import Aircraft, load_aircraft
 from simcore.aircraft.quasi_steady import quasi_steady_segments
 from simcore.request import MissionRequest
@@ -46,7 +47,7 @@ FIDELITIES = ("quasi_steady", "six_dof")
 #: The atmosphere and gravity models a profile is computed with (part of the cache key).
 ATMOSPHERE_MODEL = "ISA troposphere (MODEL.md §4.3), WGS-84 normal gravity (MODEL.md §4.4)"
 #: Channels of a profile segment besides the time.
-CHANNELS = ("phi_rad", "theta_rad", "psi_rad", "airspeed_ms", "prop_power_w", "altitude_msl_m", "north_m")
+CHANNELS = ("phi_rad", "theta_rad", "psi_rad", "airspeed_ms", "prop_power_w", "altitude_msl_m", "north_m", "east_m")
 #: Profiles kept in memory per process.
 _MEMO_SIZE = 32
 #: Sources whose content is the "code version" of a profile: the packages and modules that compute it.
@@ -72,6 +73,8 @@ class ProfileSegment:
         Altitude above mean sea level [m].
     north_m : numpy.ndarray
         North displacement from the start point x_n [m].
+    east_m : numpy.ndarray
+        East displacement from the start point [m] (for maps).
     """
 
     t_s: np.ndarray
@@ -82,6 +85,7 @@ class ProfileSegment:
     prop_power_w: np.ndarray
     altitude_msl_m: np.ndarray
     north_m: np.ndarray
+    east_m: np.ndarray
 
     def __post_init__(self) -> None:
         size = None
@@ -252,6 +256,36 @@ def quasi_steady_profile(
     )
 
 
+def six_dof_profile(
+    aircraft: Aircraft,
+    trajectory: Trajectory,
+    airspeed_ms: float,
+    altitude_msl_m: float,
+    latitude_deg: float,
+) -> FlightProfile:
+    """The decoupled 6-DoF + autopilot profile (MODEL.md §1–§3).
+
+    The initial segment and the laps of the loop are flown at 1 ms until the loop is periodic
+    (:func:`simcore.aircraft.flight.decoupled_flight` defines the measure); both are sampled at
+    the profile step. ``altitude_msl_m`` is the altitude above sea level of the start point.
+    """
+    setup = closed_loop(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg)
+    flown = decoupled_flight(setup, PROFILE_DT_S)
+    origin = trajectory.start_ne_m
+    segments = []
+    for columns in (flown.initial, flown.loop):
+        columns = {**columns, "north_m": columns["north_m"] - origin[0], "east_m": columns["east_m"] - origin[1]}
+        segments.append(ProfileSegment.from_columns(PROFILE_DT_S, columns))
+    return FlightProfile(
+        dt_s=PROFILE_DT_S,
+        fidelity="six_dof",
+        cache_key=profile_key(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg, "six_dof"),
+        initial=segments[0],
+        loop=segments[1],
+        warnings=flown.warnings,
+    )
+
+
 def cache_dir() -> Path:
     """Directory of the on-disk profile cache: ``$SORTIE_PROFILE_CACHE`` or ``<user cache>/sortie/profiles``."""
     configured = os.environ.get("SORTIE_PROFILE_CACHE")
@@ -349,18 +383,23 @@ def flight_profile(request: MissionRequest) -> FlightProfile:
     )
 
 
-def six_dof_profile(
-    aircraft: Aircraft,
-    trajectory: Trajectory,
-    airspeed_ms: float,
-    altitude_msl_m: float,
-    latitude_deg: float,
-) -> FlightProfile:
-    """The ``six_dof`` profile; computed with the quasi-steady model in this release."""
-    profile = quasi_steady_profile(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg)
-    return dataclasses.replace(
-        profile,
-        fidelity="six_dof",
-        cache_key=profile_key(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg, "six_dof"),
-        warnings=(*profile.warnings, "fidelity six_dof is computed with the quasi-steady model"),
-    )
+def continuous_samples(request: MissionRequest, n_samples: int) -> dict[str, np.ndarray]:
+    """The first ``n_samples`` of the flight flown without decoupling, as :meth:`FlightProfile.expand` gives them.
+
+    The validation reference of MODEL.md §3: with ``six_dof`` fidelity the 6-DoF + autopilot flies
+    the whole mission continuously (no periodic loop substituted), sampled every profile step;
+    the quasi-steady flight is periodic by construction, so it is its profile expanded.
+    """
+    aircraft = load_aircraft(request.design.aircraft)
+    mission = request.mission
+    if mission.fidelity == "quasi_steady":
+        return flight_profile(request).expand(n_samples)
+    trajectory = trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s)
+    altitude_msl = request.location.elevation_m + mission.altitude_agl_m
+    setup = closed_loop(aircraft, trajectory, mission.airspeed_ms, altitude_msl, request.location.latitude_deg)
+    history = continuous_flight(setup, n_samples * PROFILE_DT_S, PROFILE_DT_S)
+    origin = trajectory.start_ne_m
+    out = {name: history[name] for name in ("t_s", *CHANNELS)}
+    out["north_m"] = out["north_m"] - origin[0]
+    out["east_m"] = out["east_m"] - origin[1]
+    return out

@@ -219,7 +219,7 @@ def _resample(knots: _Knots, dt_s: float, origin_ne: np.ndarray) -> dict[str, np
     columns = {name: values[:, k] for k, name in enumerate(CHANNELS)}
     columns["psi_rad"] = np.mod(columns["psi_rad"], 2.0 * math.pi)
     columns["north_m"] = columns["north_m"] - origin_ne[0]
-    columns.pop("east_m")
+    columns["east_m"] = columns["east_m"] - origin_ne[1]
     return columns
 
 
@@ -251,7 +251,7 @@ def quasi_steady_segments(
     -------
     (initial, loop, warnings)
         Each segment as arrays ``phi_rad, theta_rad, psi_rad, prop_power_w, altitude_msl_m,
-        north_m`` (no time or airspeed columns).
+        north_m, east_m`` (displacements from the start point; no time or airspeed columns).
     """
     elevation = altitude_msl_m - trajectory.start_agl_m
     g = float(gravity_ms2(math.radians(latitude_deg), altitude_msl_m))

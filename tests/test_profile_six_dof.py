@@ -1,0 +1,150 @@
+"""The decoupled 6-DoF profile (MODEL.md §3): periodicity, closure, agreement with the continuous flight."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from simcore import profile as prof
+from simcore.aircraft import flight
+from simcore.aircraft.model import load_aircraft
+from simcore.request import MissionRequest
+from simcore.trajectory import diamond, variable_altitude_diamond
+from sortie.commands import profile as profile_command
+
+V, ALTITUDE, LATITUDE = 12.4, 206.0, 52.2297
+
+
+@pytest.fixture(scope="module")
+def aircraft():
+    return load_aircraft()
+
+
+@pytest.fixture(scope="module")
+def decoupled(aircraft):
+    setup = flight.closed_loop(aircraft, diamond(), V, ALTITUDE, LATITUDE)
+    return setup, flight.decoupled_flight(setup, 0.1)
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("SORTIE_PROFILE_CACHE", str(tmp_path / "profiles"))
+    prof._memo.clear()
+    yield tmp_path / "profiles"
+    prof._memo.clear()
+
+
+def test_loop_becomes_periodic(decoupled):
+    _, result = decoupled
+    assert result.periodicity <= 1.0
+    assert 2 <= result.laps < flight.MAX_LAPS
+    assert result.warnings == ()
+
+
+def test_periodicity_measure_is_the_worst_difference_over_its_tolerance(decoupled):
+    setup, _ = decoupled
+    a = {name: 1.0 for name in flight.PERIODICITY_TOLERANCES}
+    a.update({f"integrator_{k}": 0.0 for k in range(6)})
+    assert flight.periodicity_error(a, dict(a), setup.law) == 0.0
+    b = dict(a, altitude_msl_m=1.0 + 2.0 * flight.PERIODICITY_TOLERANCES["altitude_msl_m"])
+    assert_allclose(flight.periodicity_error(a, b, setup.law), 2.0)
+    # Headings compare modulo a turn.
+    c = dict(a, psi_rad=1.0 + 2.0 * math.pi)
+    assert flight.periodicity_error(a, c, setup.law) < 1e-9
+
+
+def test_loop_closes_and_joins_the_initial_segment(decoupled):
+    _, result = decoupled
+    loop, initial = result.loop, result.initial
+    # Sample times are the simulation's: each segment's duration is split into whole samples.
+    loop_step, initial_step = np.diff(loop["t_s"][:2])[0], np.diff(initial["t_s"][:2])[0]
+    assert_allclose((loop_step, initial_step), 0.1, atol=0.05 / min(loop["t_s"].size, initial["t_s"].size) + 1e-12)
+    for name, trig in (("north_m", math.cos), ("east_m", math.sin)):
+        one_more = loop[name][-1] + loop_step * loop["airspeed_ms"][-1] * trig(loop["psi_rad"][-1])
+        assert_allclose(one_more, loop[name][0], atol=0.1)
+        # The splice of the decoupling: the first crossing is a little off the periodic track (the
+        # transient of the 135° turn), so the initial segment ends within a metre of the loop start.
+        joined = initial[name][-1] + initial_step * initial["airspeed_ms"][-1] * trig(initial["psi_rad"][-1])
+        assert_allclose(joined, loop[name][0], atol=1.0)
+    assert_allclose(loop["altitude_msl_m"][-1], loop["altitude_msl_m"][0], atol=0.05)
+    assert_allclose(loop["prop_power_w"][-1], loop["prop_power_w"][0], rtol=0.01)
+
+
+def test_default_request_flies_six_dof(cache):
+    profile = prof.flight_profile(MissionRequest())
+    assert profile.fidelity == "six_dof"
+    assert profile.warnings == ()
+    assert profile.initial.north_m[0] == 0.0 and profile.initial.east_m[0] == 0.0
+    assert list(cache.glob("six_dof-*.npz"))
+    prof._memo.clear()
+    assert prof.flight_profile(MissionRequest()) == profile
+
+
+def test_decoupled_energy_matches_the_continuous_flight(cache):
+    # 20 minutes: the periodic loop stands in for every lap after the first crossing.
+    request = MissionRequest()
+    n = 12_000
+    decoupled = prof.flight_profile(request).expand(n)
+    continuous = prof.continuous_samples(request, n)
+    assert_allclose(continuous["t_s"], decoupled["t_s"])
+    energy_decoupled = decoupled["prop_power_w"].sum() * 0.1
+    energy_continuous = continuous["prop_power_w"].sum() * 0.1
+    assert_allclose(energy_decoupled, energy_continuous, rtol=1e-3)
+    assert_allclose(decoupled["altitude_msl_m"], continuous["altitude_msl_m"], atol=2.0)
+
+
+def test_six_dof_and_quasi_steady_agree_on_the_energy(aircraft):
+    six = prof.six_dof_profile(aircraft, diamond(), V, ALTITUDE, LATITUDE)
+    quasi = prof.quasi_steady_profile(aircraft, diamond(), V, ALTITUDE, LATITUDE)
+    assert_allclose(six.loop.prop_power_w.mean(), quasi.loop.prop_power_w.mean(), rtol=0.02)
+    assert_allclose(six.loop_period_s, quasi.loop_period_s, rtol=0.03)
+    assert_allclose(six.loop.airspeed_ms, V, atol=0.5)
+
+
+def test_variable_altitude_diamond_climbs_and_descends(aircraft):
+    six = prof.six_dof_profile(aircraft, variable_altitude_diamond(), V, ALTITUDE, LATITUDE)
+    altitude = six.loop.altitude_msl_m
+    assert_allclose((altitude.min(), altitude.max()), (206.0, 231.0), atol=3.0)
+    climbing = np.gradient(altitude) > 0.05
+    descending = np.gradient(altitude) < -0.05
+    assert six.loop.prop_power_w[climbing].mean() > 55.0
+    assert six.loop.prop_power_w[descending].mean() < 10.0
+
+
+def test_profile_command_writes_a_plot_page(cache, tmp_path, capsys):
+    parser = argparse.ArgumentParser()
+    profile_command.register(parser.add_subparsers())
+    out = tmp_path / "profile.html"
+    args = parser.parse_args(["profile", "--fidelity", "quasi_steady", "--html", str(out), "--json"])
+    assert args.handler(args) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["fidelity"] == "quasi_steady"
+    assert summary["turn_mean_power_w"] > summary["straight_power_w"]
+    page = out.read_text()
+    assert "propulsion power P_P [W]" in page and "altitude above sea level [m]" in page
+
+
+def test_profile_figure_plots_the_profile():
+    request = MissionRequest(mission={"fidelity": "quasi_steady"})
+    profile = prof.quasi_steady_profile(load_aircraft(), diamond(), V, ALTITUDE, LATITUDE)
+    fig = profile_command.profile_figure(request, profile)
+    track = next(t for t in fig.data if t.name == "loop")
+    assert_allclose(track.x, profile.loop.east_m)
+    assert_allclose(track.y, profile.loop.north_m)
+    power = next(t for t in fig.data if t.name == "P_P")
+    assert_allclose(power.y[-profile.loop.n_samples :], profile.loop.prop_power_w)
+
+
+def test_profile_command_rejects_an_invalid_request(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"mission": {"diamond": {"leg_m": 30.0}}}))
+    parser = argparse.ArgumentParser()
+    profile_command.register(parser.add_subparsers())
+    args = parser.parse_args(["profile", str(bad)])
+    assert args.handler(args) == 2
+    assert "mission.diamond.leg_m" in capsys.readouterr().err
