@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from simcore import battery, clearsky, pv, sun, temperature
+from simcore import battery, clearsky, pv, sun
 from simcore.draws import RunDraws
 from simcore.gravity import latitude_after_north_rad
 from simcore.mission import MissionSetup, profile_samples
@@ -86,22 +86,7 @@ def wing_environment(setup: MissionSetup, first_sample: int, stop_sample: int) -
         setup.irradiance.albedo0,
         setup.irradiance.albedo_roughness,
     )
-    t_min_c, t_max_c, t_min_time_h, t_max_time_h = setup.temperature_overrides
-    ground_c = temperature.ground_air_temperature_c(
-        day,
-        lst_h,
-        setup.climate,
-        setup.latitude_deg,
-        setup.longitude_deg,
-        setup.standard_meridian_deg,
-        t_min_c=t_min_c,
-        t_max_c=t_max_c,
-        t_min_time_h=t_min_time_h,
-        t_max_time_h=t_max_time_h,
-    )
-    t_air_c = temperature.flight_air_temperature_c(
-        ground_c, samples["altitude_msl_m"] - setup.elevation_m, setup.climate.lapse_rate_k_per_m
-    )
+    t_air_c = setup.flight_air_temperature_c(day, lst_h, samples["altitude_msl_m"])
     return WingEnvironment(
         t_s=t_s,
         f_dni=np.asarray(f_dni, dtype=float),

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simcore import clearsky
+from simcore import clearsky, temperature
 from simcore.aircraft.model import Aircraft, load_aircraft
 from simcore.battery import BatteryParams, load_battery
 from simcore.climate import Climate, load_climate
@@ -93,6 +93,25 @@ class MissionSetup:
     def run_battery(self, battery_factor: float) -> BatteryParams:
         """The battery of one run: the design's pack scaled by the run's α_b (MODEL.md §7)."""
         return self.battery.scaled(battery_factor)
+
+    def flight_air_temperature_c(self, day_of_year, lst_h, altitude_msl_m):
+        """Air temperature at the aircraft [°C]: Parton–Logan at the ground less the lapse (MODEL.md §4.3)."""
+        t_min_c, t_max_c, t_min_time_h, t_max_time_h = self.temperature_overrides
+        ground_c = temperature.ground_air_temperature_c(
+            day_of_year,
+            lst_h,
+            self.climate,
+            self.latitude_deg,
+            self.longitude_deg,
+            self.standard_meridian_deg,
+            t_min_c=t_min_c,
+            t_max_c=t_max_c,
+            t_min_time_h=t_min_time_h,
+            t_max_time_h=t_max_time_h,
+        )
+        return temperature.flight_air_temperature_c(
+            ground_c, np.asarray(altitude_msl_m) - self.elevation_m, self.climate.lapse_rate_k_per_m
+        )
 
     def optical_depths(self, day_of_year: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(τ_b, τ_d) on each day: the request's constant pair, or the climate table (MODEL.md §4.1)."""

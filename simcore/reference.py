@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from simcore import battery, clearsky, pv, sun, temperature
+from simcore import battery, clearsky, pv, sun
 from simcore.draws import RunDraws
 from simcore.gravity import latitude_after_north_rad
 from simcore.mission import MissionSetup, mission_clock
@@ -29,7 +29,6 @@ def simulate_run(setup: MissionSetup, draws: RunDraws, index: int) -> tuple[floa
     xi_b, xi_d = float(draws.xi_b[index]), float(draws.xi_d[index])
     k_dni_grid, k_dhi_grid = draws.k_dni[index], draws.k_dhi[index]
     grid_t_s = np.arange(k_dni_grid.size) * draws.cloud_step_s
-    t_min_c, t_max_c, t_min_time_h, t_max_time_h = setup.temperature_overrides
     lat0_rad = math.radians(setup.latitude_deg)
     n_init = profile.initial.t_s.size
     n_loop = profile.loop.t_s.size
@@ -61,20 +60,7 @@ def simulate_run(setup: MissionSetup, draws: RunDraws, index: int) -> tuple[floa
         )
 
         # §4.3 air temperature at flight height
-        ground_c = temperature.ground_air_temperature_c(
-            day,
-            lst_h,
-            setup.climate,
-            setup.latitude_deg,
-            setup.longitude_deg,
-            setup.standard_meridian_deg,
-            t_min_c=t_min_c,
-            t_max_c=t_max_c,
-            t_min_time_h=t_min_time_h,
-            t_max_time_h=t_max_time_h,
-        )
-        agl_m = float(seg.altitude_msl_m[j]) - setup.elevation_m
-        t_air = float(temperature.flight_air_temperature_c(ground_c, agl_m, setup.climate.lapse_rate_k_per_m))
+        t_air = float(setup.flight_air_temperature_c(day, lst_h, float(seg.altitude_msl_m[j])))
 
         # §5 PV chain
         airspeed = float(seg.airspeed_ms[j])
