@@ -256,6 +256,16 @@ def quasi_steady_profile(
     )
 
 
+def _from_start(
+    history: dict[str, np.ndarray], trajectory: Trajectory, names: tuple[str, ...]
+) -> dict[str, np.ndarray]:
+    """The channels ``names`` of a 6-DoF history, positions made displacements from the start point."""
+    out = {name: history[name] for name in names}
+    out["north_m"] = history["north_m"] - trajectory.start_ne_m[0]
+    out["east_m"] = history["east_m"] - trajectory.start_ne_m[1]
+    return out
+
+
 def six_dof_profile(
     aircraft: Aircraft,
     trajectory: Trajectory,
@@ -271,11 +281,10 @@ def six_dof_profile(
     """
     setup = closed_loop(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg)
     flown = decoupled_flight(setup, PROFILE_DT_S)
-    origin = trajectory.start_ne_m
-    segments = []
-    for columns in (flown.initial, flown.loop):
-        columns = {**columns, "north_m": columns["north_m"] - origin[0], "east_m": columns["east_m"] - origin[1]}
-        segments.append(ProfileSegment.from_columns(PROFILE_DT_S, columns))
+    segments = [
+        ProfileSegment.from_columns(PROFILE_DT_S, _from_start(columns, trajectory, CHANNELS))
+        for columns in (flown.initial, flown.loop)
+    ]
     return FlightProfile(
         dt_s=PROFILE_DT_S,
         fidelity="six_dof",
@@ -368,19 +377,22 @@ def build_profile(
     return profile
 
 
+def _request_inputs(request: MissionRequest) -> tuple[Aircraft, Trajectory, float, float, float]:
+    """(aircraft, trajectory, airspeed, altitude MSL = elevation + AGL, latitude) of a request."""
+    aircraft = load_aircraft(request.design.aircraft)
+    mission = request.mission
+    trajectory = trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s)
+    altitude_msl = request.location.elevation_m + mission.altitude_agl_m
+    return aircraft, trajectory, mission.airspeed_ms, altitude_msl, request.location.latitude_deg
+
+
 def flight_profile(request: MissionRequest) -> FlightProfile:
     """The flight profile of a mission request, by ``request.mission.fidelity`` (MODEL.md §3).
 
     The altitude above sea level is the site elevation plus the mission's altitude above ground;
     gravity is taken at the site's latitude.
     """
-    aircraft = load_aircraft(request.design.aircraft)
-    mission = request.mission
-    trajectory = trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s)
-    altitude_msl = request.location.elevation_m + mission.altitude_agl_m
-    return build_profile(
-        aircraft, trajectory, mission.airspeed_ms, altitude_msl, request.location.latitude_deg, mission.fidelity
-    )
+    return build_profile(*_request_inputs(request), request.mission.fidelity)
 
 
 def continuous_samples(request: MissionRequest, n_samples: int) -> dict[str, np.ndarray]:
@@ -390,16 +402,8 @@ def continuous_samples(request: MissionRequest, n_samples: int) -> dict[str, np.
     the whole mission continuously (no periodic loop substituted), sampled every profile step;
     the quasi-steady flight is periodic by construction, so it is its profile expanded.
     """
-    aircraft = load_aircraft(request.design.aircraft)
-    mission = request.mission
-    if mission.fidelity == "quasi_steady":
+    if request.mission.fidelity == "quasi_steady":
         return flight_profile(request).expand(n_samples)
-    trajectory = trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s)
-    altitude_msl = request.location.elevation_m + mission.altitude_agl_m
-    setup = closed_loop(aircraft, trajectory, mission.airspeed_ms, altitude_msl, request.location.latitude_deg)
-    history = continuous_flight(setup, n_samples * PROFILE_DT_S, PROFILE_DT_S)
-    origin = trajectory.start_ne_m
-    out = {name: history[name] for name in ("t_s", *CHANNELS)}
-    out["north_m"] = out["north_m"] - origin[0]
-    out["east_m"] = out["east_m"] - origin[1]
-    return out
+    inputs = _request_inputs(request)
+    history = continuous_flight(closed_loop(*inputs), n_samples * PROFILE_DT_S, PROFILE_DT_S)
+    return _from_start(history, inputs[1], ("t_s", *CHANNELS))

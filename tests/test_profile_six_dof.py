@@ -14,7 +14,7 @@ from simcore import profile as prof
 from simcore.aircraft import flight
 from simcore.aircraft.model import load_aircraft
 from simcore.request import MissionRequest
-from simcore.trajectory import diamond, variable_altitude_diamond
+from simcore.trajectory import diamond, from_waypoints, lawnmower, variable_altitude_diamond
 from sortie.commands import profile as profile_command
 
 V, ALTITUDE, LATITUDE = 12.4, 206.0, 52.2297
@@ -148,3 +148,17 @@ def test_profile_command_rejects_an_invalid_request(tmp_path, capsys):
     args = parser.parse_args(["profile", str(bad)])
     assert args.handler(args) == 2
     assert "mission.diamond.leg_m" in capsys.readouterr().err
+
+
+def test_user_waypoints_with_an_entry_path_and_the_lawnmower_fly_six_dof(aircraft):
+    square = from_waypoints([(300, 0), (300, 300), (0, 300), (0, 0)], entry_ne=[(-200.0, 100.0)])
+    for trajectory in (square, lawnmower()):
+        six = prof.six_dof_profile(aircraft, trajectory, V, ALTITUDE, LATITUDE)
+        quasi = prof.quasi_steady_profile(aircraft, trajectory, V, ALTITUDE, LATITUDE)
+        assert six.warnings == ()
+        assert six.initial.north_m[0] == 0.0 and six.initial.east_m[0] == 0.0
+        assert_allclose(six.loop_period_s, quasi.loop_period_s, rtol=0.03)
+        # The loop passes through every waypoint's neighbourhood (fly-by turns cut the corners).
+        track = np.column_stack([six.loop.north_m, six.loop.east_m]) + trajectory.start_ne_m
+        nearest = np.min(np.hypot(*(track[:, None, :] - trajectory.loop_ne_m[None, :, :]).transpose(2, 0, 1)), axis=0)
+        assert nearest.max() < 25.0
