@@ -405,5 +405,6 @@ def continuous_samples(request: MissionRequest, n_samples: int) -> dict[str, np.
     if request.mission.fidelity == "quasi_steady":
         return flight_profile(request).expand(n_samples)
     inputs = _request_inputs(request)
-    history = continuous_flight(closed_loop(*inputs), n_samples * PROFILE_DT_S, PROFILE_DT_S)
-    return _from_start(history, inputs[1], ("t_s", *CHANNELS))
+    names = ("t_s", *CHANNELS)
+    history = continuous_flight(closed_loop(*inputs), n_samples * PROFILE_DT_S, PROFILE_DT_S, names)
+    return _from_start(history, inputs[1], names)

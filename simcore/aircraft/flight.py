@@ -18,6 +18,7 @@ a sample).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -143,7 +144,7 @@ def _fly(
             t_cross = t - dt + dt * (marker - prev_progress) / (progress - prev_progress)
         row = k // stride
         recording = k % stride == 0 and row < rec.shape[0]
-        if recording:
+        if recording:  # columns in the order of CHANNELS
             rec[row, 0] = t
             for i in range(9):
                 rec[row, 1 + i] = x[i]
@@ -186,16 +187,7 @@ class FlightState:
     clamped_steps: int = 0
 
     def copy(self) -> FlightState:
-        return FlightState(
-            self.x.copy(),
-            self.ap.copy(),
-            self.segment,
-            self.prev_segment,
-            self.prev_progress,
-            self.first,
-            self.t_s,
-            self.clamped_steps,
-        )
+        return dataclasses.replace(self, x=self.x.copy(), ap=self.ap.copy())
 
 
 @dataclass
@@ -399,14 +391,18 @@ def decoupled_flight(setup: ClosedLoop, dt_s: float, max_laps: int = MAX_LAPS) -
     return DecoupledFlight(initial=initial, loop=loop, laps=laps, periodicity=measure, warnings=tuple(notes))
 
 
-def continuous_flight(setup: ClosedLoop, duration_s: float, dt_s: float) -> dict[str, np.ndarray]:
+def continuous_flight(
+    setup: ClosedLoop, duration_s: float, dt_s: float, channels: tuple[str, ...] = CHANNELS
+) -> dict[str, np.ndarray]:
     """The whole flight without decoupling (the validation reference of MODEL.md §3), sampled every ``dt_s``.
 
-    Samples are taken at t = k dt_s exactly (``dt_s`` must be a multiple of the integration step).
+    Samples are taken at t = k dt_s exactly (``dt_s`` must be a multiple of the integration step);
+    only ``channels`` are kept, which bounds the memory of a long flight.
     """
     stride = int(round(dt_s / setup.dt_s))
     if abs(stride * setup.dt_s - dt_s) > 1e-12:
         raise ValueError(f"dt_s must be a multiple of the integration step {setup.dt_s} s")
+    columns = [_COL[name] for name in channels]
     state = setup.start()
     total = int(round(duration_s / setup.dt_s))
     chunk = stride * max(1, _CHUNK_STEPS * 20 // stride)
@@ -414,11 +410,12 @@ def continuous_flight(setup: ClosedLoop, duration_s: float, dt_s: float) -> dict
     done = 0
     while done < total:
         n = min(chunk, total - done)
-        pieces.append(setup.fly(state, n, stride))
+        pieces.append(setup.fly(state, n, stride)[:, columns])
         done += n
     rows = np.vstack(pieces)
-    out = {name: rows[:, k].copy() for name, k in _COL.items()}
-    out["psi_rad"] = np.mod(out["psi_rad"], 2.0 * math.pi)
+    out = {name: rows[:, k].copy() for k, name in enumerate(channels)}
+    if "psi_rad" in out:
+        out["psi_rad"] = np.mod(out["psi_rad"], 2.0 * math.pi)
     return out
 
 
