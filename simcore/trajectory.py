@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba.extending import register_jitable
 from numpy.typing import ArrayLike
 
 from simcore.atmosphere import G0_MS2
@@ -147,9 +148,10 @@ class Trajectory:
         return digest.hexdigest()
 
 
+@register_jitable
 def wrap_angle(angle_rad: float) -> float:
-    """Wrap an angle to [−π, π) [rad]."""
-    return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi
+    """Wrap an angle to [−π, π) [rad] (also callable from compiled code)."""
+    return angle_rad - 2.0 * math.pi * math.floor((angle_rad + math.pi) / (2.0 * math.pi))
 
 
 @dataclass(frozen=True)

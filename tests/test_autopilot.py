@@ -11,7 +11,7 @@ from numpy.testing import assert_allclose
 from simcore.aircraft import flight
 from simcore.aircraft.model import load_aircraft
 from simcore.autopilot import control, guidance
-from simcore.trajectory import diamond, from_waypoints
+from simcore.trajectory import diamond, from_waypoints, wrap_angle
 
 V, ALTITUDE, LATITUDE = 12.4, 206.0, 52.2297
 
@@ -65,9 +65,9 @@ def test_switch_by_progress_beyond_one():
 
 
 def test_heading_errors_wrap_to_minus_pi_pi():
-    assert_allclose(control.wrap_pi(math.radians(190.0)), math.radians(-170.0))
-    assert_allclose(control.wrap_pi(math.pi), -math.pi)
-    assert_allclose(control.wrap_pi(-math.pi), -math.pi)
+    assert_allclose(wrap_angle(math.radians(190.0)), math.radians(-170.0))
+    assert_allclose(wrap_angle(math.pi), -math.pi)
+    assert_allclose(wrap_angle(-math.pi), -math.pi)
 
 
 def _pid_row(kp=1.0, ki=0.0, kd=0.0, tau=0.1, i_limit=10.0, out_limit=10.0):

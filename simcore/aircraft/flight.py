@@ -30,7 +30,7 @@ from simcore.aircraft.model import Aircraft
 from simcore.aircraft.trim import TrimResult, trim
 from simcore.atmosphere import RHO0
 from simcore.autopilot import control
-from simcore.trajectory import LOOP_START_FRACTION, Trajectory
+from simcore.trajectory import LOOP_START_FRACTION, Trajectory, wrap_angle
 
 #: Integration step of the 6-DoF simulation [s] (MODEL.md §3).
 DT_S = 0.001
@@ -320,7 +320,7 @@ def periodicity_error(previous: dict[str, float], current: dict[str, float], law
     for name, value in current.items():
         delta = value - previous[name]
         if name == "psi_rad":
-            delta = control.wrap_pi(delta)
+            delta = wrap_angle(delta)
         if name.startswith("integrator_"):
             tolerance = INTEGRATOR_TOLERANCE * law.pid[int(name[-1]), control.I_LIMIT]
         else:

@@ -38,6 +38,7 @@ from numba import njit
 
 from simcore.autopilot.gains import Actuator, AutopilotGains, FeedForward, PIDGains
 from simcore.autopilot.guidance import pursue
+from simcore.trajectory import wrap_angle
 
 #: PID modules (rows of :attr:`ControlLaw.pid`).
 HEADING, ALTITUDE, AIRSPEED, ROLL_RATE, PITCH_RATE, SIDESLIP = range(6)
@@ -151,12 +152,6 @@ def initial_state(law: ControlLaw) -> np.ndarray:
 
 
 @njit(cache=True)
-def wrap_pi(angle: float) -> float:
-    """Wrap to [−π, π) [rad]."""
-    return angle - 2.0 * math.pi * math.floor((angle + math.pi) / (2.0 * math.pi))
-
-
-@njit(cache=True)
 def pid_update(ap: np.ndarray, base: int, gains: np.ndarray, error: float, dt: float, first: bool) -> float:
     """One PID module: u = sat(kp e + I + kd ė_f), with clamping anti-windup. State at ``ap[base:base+3]``."""
     kp, ki, kd, tau = gains[KP], gains[KI], gains[KD], gains[TAU]
@@ -226,7 +221,7 @@ def autopilot_step(
     de = route.points_ne[end, 1] - route.points_ne[segment, 1]
     climb_angle = math.atan2(h1 - h0, math.sqrt(dn * dn + de * de))
 
-    phi_cmd = pid_update(ap, _PID0 + 3 * HEADING, law.pid[HEADING], wrap_pi(psi_cmd - psi), dt, first)
+    phi_cmd = pid_update(ap, _PID0 + 3 * HEADING, law.pid[HEADING], wrap_angle(psi_cmd - psi), dt, first)
     theta_cmd = (
         law.trim_theta_rad
         + climb_angle
