@@ -24,7 +24,7 @@ import numpy as np
 from simcore import battery, clearsky, pv, sun
 from simcore.draws import RunDraws
 from simcore.gravity import latitude_after_north_rad
-from simcore.mission import MissionSetup, profile_samples
+from simcore.mission import MissionSetup
 
 #: Default energy step of the fast engine [s].
 ENERGY_STEP_S = 1.0
@@ -67,7 +67,7 @@ class WingEnvironment:
 def wing_environment(setup: MissionSetup, first_sample: int, stop_sample: int) -> WingEnvironment:
     """The run-independent inputs at profile samples ``first_sample … stop_sample − 1``."""
     profile = setup.profile
-    samples = profile_samples(profile, first_sample, stop_sample)
+    samples = profile.window(first_sample, stop_sample)
     t_s = np.arange(first_sample, stop_sample) * profile.dt_s
     day, lst_h = setup.day_and_lst(t_s)
     # MODEL.md §4.4: the latitude used for the sun follows the north displacement.

@@ -219,22 +219,6 @@ def _optional_hours(value: str | None) -> float | None:
     return None if value is None else hhmm_to_hours(value)
 
 
-def profile_samples(profile: FlightProfile, first: int, stop: int) -> dict[str, np.ndarray]:
-    """Profile samples ``first … stop−1`` of the flown sequence: the initial segment, then the loop repeated."""
-    index = np.arange(first, stop)
-    n_init = profile.initial.t_s.size
-    n_loop = profile.loop.t_s.size
-    in_loop = index >= n_init
-    loop_index = np.where(in_loop, (index - n_init) % n_loop, 0)
-    init_index = np.where(in_loop, 0, np.minimum(index, n_init - 1))
-    out = {}
-    for name in ("phi_rad", "theta_rad", "psi_rad", "airspeed_ms", "prop_power_w", "altitude_msl_m", "north_m"):
-        init_values = getattr(profile.initial, name)
-        loop_values = getattr(profile.loop, name)
-        out[name] = np.where(in_loop, loop_values[loop_index], init_values[init_index])
-    return out
-
-
 __all__ = [
     "Calibration",
     "MissionSetup",
@@ -242,6 +226,5 @@ __all__ = [
     "check_request",
     "mission_clock",
     "prepare",
-    "profile_samples",
     "read_calibration",
 ]

@@ -157,12 +157,16 @@ class FlightProfile:
         return self.loop.n_samples * self.dt_s
 
     def expand(self, n_samples: int) -> dict[str, np.ndarray]:
-        """The first ``n_samples`` samples of the flown sequence: initial once, then the loop repeated.
+        """The first ``n_samples`` samples of the flown sequence (see :meth:`window`)."""
+        return self.window(0, int(n_samples))
+
+    def window(self, first: int, stop: int) -> dict[str, np.ndarray]:
+        """Samples ``first … stop − 1`` of the flown sequence: initial once, then the loop repeated.
 
         ``t_s`` runs continuously from 0; every other channel is copied from its segment, so
         ``north_m`` continues where the previous lap ended.
         """
-        index = np.arange(int(n_samples))
+        index = np.arange(int(first), int(stop))
         n_init = self.initial.n_samples
         in_loop = index >= n_init
         loop_index = (index - n_init) % self.loop.n_samples
