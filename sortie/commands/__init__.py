@@ -1,5 +1,5 @@
 """Command groups of the ``sortie`` CLI. Each module exposes ``register(subparsers)``."""
 
-from sortie.commands import calibrate, service, simulate
+from sortie.commands import calibrate, profile, service, simulate
 
-MODULES = [simulate, calibrate, service]
+MODULES = [simulate, calibrate, profile, service]
