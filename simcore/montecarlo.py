@@ -127,7 +127,7 @@ def summarize(
     request: MissionRequest,
     samples: RunSamples,
     timings_s: dict[str, float] | None = None,
-    engine: Engine = "fast",
+    engine: str = "fast",
 ) -> MissionResult:
     """The MissionResult of MODEL.md §7 from the samples of the whole batch."""
     ft = samples.flight_time_min

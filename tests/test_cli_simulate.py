@@ -83,3 +83,9 @@ def test_calibrate_dry_run_reports_both_anchors():
     assert abs(out["battery_only_min"] - out["battery_only_target_min"]) < 1e-3
     assert abs(out["best_clear_sky_min"] - out["best_clear_sky_target_min"]) < 1e-3
     assert out["written"] is False
+
+
+def test_coupled_reference_refuses_clouds_naming_the_field():
+    proc = _run("simulate", "--coupled", "--runs", "1")
+    assert proc.returncode == 2
+    assert "clouds.enabled: the coupled reference runs on clear sky only" in proc.stderr

@@ -8,6 +8,8 @@ import sys
 import time
 from typing import TextIO
 
+from simcore.coupled import simulate_coupled
+from simcore.mission import RequestError
 from simcore.montecarlo import simulate
 from simcore.request import MissionRequest
 from simcore.result import MissionResult
@@ -103,7 +105,14 @@ def run(args: argparse.Namespace) -> int:
 
     show_progress = not args.quiet and (sys.stderr.isatty() or args.progress)
     bar = ProgressBar(request.monte_carlo.runs, sys.stderr) if show_progress else None
-    result = simulate(request, progress=bar, engine=args.engine)
+    if args.coupled:
+        try:
+            result = simulate_coupled(request, progress=bar)
+        except RequestError as err:
+            print(f"sortie simulate: invalid request:\n  {'.'.join(err.loc)}: {err.message}", file=sys.stderr)
+            return EXIT_INVALID
+    else:
+        result = simulate(request, progress=bar, engine=args.engine)
     if bar is not None:
         bar.close()
     if args.json:
@@ -129,6 +138,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         choices=["fast", "reference"],
         default="fast",
         help="reference: the per-run loop at the 0.1 s step (oracle and speed baseline)",
+    )
+    p.add_argument(
+        "--coupled",
+        action="store_true",
+        help="validation reference: the whole mission flown by the 6-DoF model, then the energy balance (clear sky)",
     )
     p.add_argument("--progress", action="store_true", help="show the progress bar even when stderr is not a terminal")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -1,0 +1,72 @@
+"""The coupled validation reference of MODEL.md §3: the whole mission flown, then its energy balance.
+
+The decoupled strategy (the default) flies the initial segment and one periodic loop and repeats
+the loop for the rest of the mission. Here the 6-DoF + autopilot instead flies the *whole*
+mission continuously at 1 ms (``profile.continuous_samples``), and the 0.1 s reference energy
+engine integrates the battery along that flight. The battery does not act back on the flight
+(the autopilot holds airspeed whatever the state of charge), so integrating the two one after the
+other over the same samples is the same computation as integrating them together. Clear sky only:
+this is what MODEL.md §3 compares on.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from simcore import reference
+from simcore.draws import draw_runs
+from simcore.mission import RequestError
+from simcore.montecarlo import RunSamples, setup_for, simulate_runs, summarize
+from simcore.profile import FlightProfile, ProfileSegment, continuous_samples
+from simcore.request import MissionRequest
+from simcore.result import MissionResult
+
+#: Margin flown beyond the longest decoupled flight, as a fraction of it, plus a fixed part [s].
+DURATION_MARGIN = 0.15
+DURATION_MARGIN_S = 300.0
+
+
+def coupled_profile(request: MissionRequest, duration_s: float) -> FlightProfile:
+    """The continuous flight of ``duration_s`` as a profile whose initial segment is the whole flight."""
+    setup = setup_for(request)
+    dt_s = setup.profile.dt_s
+    samples = continuous_samples(request, int(np.ceil(duration_s / dt_s)) + 1)
+    whole = ProfileSegment.from_columns(dt_s, samples)
+    last = ProfileSegment.from_columns(dt_s, {name: values[-1:] for name, values in samples.items()})
+    return dataclasses.replace(setup.profile, cache_key=f"coupled-{setup.profile.cache_key}", initial=whole, loop=last)
+
+
+def simulate_coupled_runs(
+    request: MissionRequest, progress: Callable[[int], None] | None = None
+) -> tuple[RunSamples, float]:
+    """Flight times of every run with the coupled flight; also the flown duration [s]."""
+    if request.clouds.enabled:
+        raise RequestError(("clouds", "enabled"), "the coupled reference runs on clear sky only (set it to false)")
+    runs = request.monte_carlo.runs
+    setup = setup_for(request)
+    decoupled = simulate_runs(request, 0, runs)
+    duration_s = min(
+        setup.max_duration_s, float(decoupled.flight_time_min.max()) * 60.0 * (1 + DURATION_MARGIN) + DURATION_MARGIN_S
+    )
+    coupled = dataclasses.replace(setup, profile=coupled_profile(request, duration_s))
+    draws = draw_runs(setup, 0, runs)
+    flight_s = np.empty(runs)
+    censored = np.zeros(runs, dtype=bool)
+    for k in range(runs):
+        flight_s[k], censored[k] = reference.simulate_run(coupled, draws, k)
+        if progress is not None:
+            progress(k + 1)
+    if np.any(flight_s[~censored] > duration_s):
+        raise RuntimeError("the coupled flight ended after the flown duration; increase DURATION_MARGIN")
+    return RunSamples(start=0, flight_time_min=flight_s / 60.0, censored=censored), duration_s
+
+
+def simulate_coupled(request: MissionRequest, progress: Callable[[int], None] | None = None) -> MissionResult:
+    """The MissionResult of the coupled reference (``sortie simulate --coupled``)."""
+    t0 = time.perf_counter()
+    samples, _ = simulate_coupled_runs(request, progress)
+    return summarize(request, samples, {"simulate": time.perf_counter() - t0}, engine="coupled")
