@@ -26,6 +26,8 @@ test-fast: install
 
 bench: install
 	$(PY) bench/engine.py
+	$(PY) bench/profile.py
+	$(PY) bench/service.py
 
 lint: install
 	$(VENV)/bin/ruff check .
