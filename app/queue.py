@@ -144,13 +144,12 @@ class MissionQueue:
     def submit(self, request: MissionRequest) -> Submission:
         """Queue ``request``, or answer it with an identical finished or live mission."""
         request_hash = request.request_hash()
-        while True:
-            try:
-                mission_id, created = self._submit_once(request, request_hash)
-                break
-            except IntegrityError:
-                # A concurrent identical submission won the live-hash unique index: answer with it.
-                continue
+        try:
+            mission_id, created = self._submit_once(request, request_hash)
+        except IntegrityError:
+            # A concurrent identical submission won the live-hash unique index; it has committed,
+            # so looking again finds it.
+            mission_id, created = self._submit_once(request, request_hash)
         view = self.get(mission_id)
         assert view is not None
         return Submission(view, created)

@@ -16,7 +16,6 @@ import threading
 import time
 import uuid
 from collections.abc import Callable
-from typing import Protocol
 
 from app.db import create_db_engine, upgrade
 from app.queue import Completion, MissionQueue, ShardLease
@@ -24,16 +23,6 @@ from app.settings import Settings
 from simcore import montecarlo
 
 log = logging.getLogger(__name__)
-
-
-class StopSignal(Protocol):
-    """A threading or multiprocessing event: set when the worker should stop."""
-
-    def is_set(self) -> bool: ...
-
-    def set(self) -> None: ...
-
-    def wait(self, timeout: float | None = None) -> bool: ...
 
 
 def new_worker_id() -> str:
@@ -70,7 +59,7 @@ class Worker:
     def __init__(
         self,
         settings: Settings,
-        stop: StopSignal | None = None,
+        stop: threading.Event | None = None,
         *,
         interrupted: Callable[[], bool] = lambda: False,
         worker_id: str | None = None,

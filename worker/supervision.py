@@ -16,7 +16,7 @@ from multiprocessing.process import BaseProcess
 from typing import Any
 
 from app.settings import Settings
-from worker.loop import StopSignal, Worker
+from worker.loop import Worker
 
 log = logging.getLogger(__name__)
 
@@ -51,8 +51,8 @@ class Interruption:
         return self.requested
 
 
-def worker_process_main(settings: Settings, stop: StopSignal) -> None:
-    """Entry point of a spawned worker process; it also stops when its parent disappears."""
+def worker_process_main(settings: Settings) -> None:
+    """Entry point of a spawned worker process: it stops on SIGTERM/SIGINT or when its parent disappears."""
     configure_logging()
     interruption = Interruption()
     parent = multiprocessing.parent_process()
@@ -60,17 +60,21 @@ def worker_process_main(settings: Settings, stop: StopSignal) -> None:
     def interrupted() -> bool:
         return interruption.requested or (parent is not None and not parent.is_alive())
 
-    Worker(settings, stop, interrupted=interrupted).run()
+    Worker(settings, interrupted=interrupted).run()
 
 
 class Supervisor:
-    """Keeps ``processes`` worker processes running until :meth:`stop`."""
+    """Keeps ``processes`` worker processes running until :meth:`stop`.
+
+    Workers are told to stop with SIGTERM rather than through a shared event: a worker killed
+    while holding the lock inside a multiprocessing event would leave that lock held forever.
+    """
 
     def __init__(self, settings: Settings, processes: int) -> None:
         self.settings = settings
         self.processes = processes
         self._context = multiprocessing.get_context("spawn")
-        self._stop = self._context.Event()
+        self._stop = threading.Event()
         self._children: list[tuple[BaseProcess, float]] = []
         self._monitor = threading.Thread(target=self._watch, name="worker-supervisor", daemon=True)
 
@@ -80,7 +84,7 @@ class Supervisor:
 
     def _spawn(self, number: int) -> tuple[BaseProcess, float]:
         process = self._context.Process(
-            target=worker_process_main, args=(self.settings, self._stop), name=f"sortie-worker-{number}"
+            target=worker_process_main, args=(self.settings,), name=f"sortie-worker-{number}"
         )
         process.start()
         return process, time.monotonic()
@@ -95,14 +99,14 @@ class Supervisor:
                 log.warning("worker process %s exited with %s; restarting", process.name, process.exitcode)
                 self._children[number] = self._spawn(number)
 
-    def pids(self) -> list[int]:
-        return [process.pid for process, _ in self._children if process.pid is not None]
-
     def stop(self) -> None:
         """Ask every worker to stop, wait for them to finish or release their shards, then reap them."""
         self._stop.set()
         if self._monitor.is_alive():
             self._monitor.join()
+        for process, _ in self._children:
+            if process.is_alive():
+                process.terminate()
         deadline = time.monotonic() + self.settings.shutdown_grace_s + STOP_MARGIN_S
         for process, _ in self._children:
             process.join(max(0.0, deadline - time.monotonic()))

@@ -209,3 +209,27 @@ def test_200_missions_from_20_concurrent_clients(settings: Settings, engine: Eng
         assert conn.execute(select(func.count()).select_from(shards)).scalar_one() == 400
         assert conn.execute(select(func.count()).select_from(samples)).scalar_one() == 400
         assert set(conn.execute(select(shards.c.attempts)).scalars()) == {1}  # nothing computed twice
+
+
+def test_worker_supervisor_replaces_a_dead_worker_process(settings: Settings, engine: Engine, tmp_path: Path) -> None:
+    queue = MissionQueue(engine, settings)
+    process = start_sortie(["worker", "--concurrency", "2"], settings, tmp_path / "workers.log")
+
+    def worker_pids() -> set[int]:
+        with engine.connect() as conn:
+            return set(conn.execute(select(workers.c.pid)).scalars())
+
+    try:
+        first = wait_for(lambda: len(pids := worker_pids()) == 2 and pids, 60, "two worker processes")
+        victim = min(first)
+        os.kill(victim, signal.SIGKILL)
+        replaced = wait_for(lambda: len(pids := worker_pids() - first) == 1 and pids, 60, "a replacement worker")
+        mission = queue.submit(small_request(runs=8)).mission
+        wait_for(lambda: queue.get(mission.id).status is Status.SUCCEEDED, 60, "the workers to compute a mission")
+        os.kill(process.pid, signal.SIGTERM)
+        assert process.wait(60) == 0
+    finally:
+        stop_group(process)
+    # The stopped workers said goodbye; only the killed one's row is left behind.
+    assert worker_pids() == {victim}
+    assert victim not in replaced
