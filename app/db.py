@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -76,6 +77,7 @@ def alembic_config() -> Config:
     return config
 
 
+@cache
 def head_revision() -> str | None:
     """The newest migration shipped with this version."""
     return ScriptDirectory.from_config(alembic_config()).get_current_head()

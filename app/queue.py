@@ -407,20 +407,8 @@ class MissionQueue:
 
     def fail(self, lease: ShardLease, error: str) -> Completion:
         """Record a failed attempt: retry after a backoff, or fail the mission after the last attempt."""
-        now = self.clock()
-        with write_transaction(self.engine) as conn:
-            _lock_mission(conn, lease.mission_id)
-            row = conn.execute(
-                select(shards.c.id, shards.c.mission_id, shards.c.number, shards.c.attempts).where(
-                    shards.c.id == lease.shard_id,
-                    shards.c.status == Status.RUNNING,
-                    shards.c.lease_token == lease.token,
-                )
-            ).first()
-            if row is None:
-                return Completion.LOST
-            self._retry_or_fail(conn, row, error, now)
-        return Completion.SHARD_DONE
+        ended = self._end_attempt(lease.mission_id, lease.shard_id, lease.token, error, self.clock())
+        return Completion.SHARD_DONE if ended else Completion.LOST
 
     def reap_expired(self) -> int:
         """Re-queue (or fail) shards whose lease expired; returns how many were reaped."""
@@ -431,22 +419,27 @@ class MissionQueue:
                 .where(shards.c.status == Status.RUNNING, shards.c.lease_expires_at < now)
                 .limit(100)
             ).all()
-        reaped = 0
-        for shard_id, mission_id, token in expired:
-            with write_transaction(self.engine) as conn:
-                _lock_mission(conn, mission_id)
-                row = conn.execute(
-                    select(shards.c.id, shards.c.mission_id, shards.c.number, shards.c.attempts).where(
-                        shards.c.id == shard_id,
-                        shards.c.status == Status.RUNNING,
-                        shards.c.lease_token == token,
-                        shards.c.lease_expires_at < now,
-                    )
-                ).first()
-                if row is not None:
-                    self._retry_or_fail(conn, row, "lease expired: the worker stopped heartbeating", now)
-                    reaped += 1
-        return reaped
+        error = "lease expired: the worker stopped heartbeating"
+        return sum(
+            self._end_attempt(mission_id, shard_id, token, error, now, shards.c.lease_expires_at < now)
+            for shard_id, mission_id, token in expired
+        )
+
+    def _end_attempt(
+        self, mission_id: str, shard_id: int, token: str, error: str, now: dt.datetime, *still: Any
+    ) -> bool:
+        """End the attempt holding ``token`` if it still holds the shard (and ``still`` is true of it)."""
+        with write_transaction(self.engine) as conn:
+            _lock_mission(conn, mission_id)
+            row = conn.execute(
+                select(shards.c.id, shards.c.mission_id, shards.c.number, shards.c.attempts).where(
+                    shards.c.id == shard_id, shards.c.status == Status.RUNNING, shards.c.lease_token == token, *still
+                )
+            ).first()
+            if row is None:
+                return False
+            self._retry_or_fail(conn, row, error, now)
+            return True
 
     def backoff_s(self, attempt: int) -> float:
         """Delay before attempt ``attempt + 1`` after attempt ``attempt`` failed."""

@@ -55,10 +55,11 @@ def serve(args: argparse.Namespace) -> int:
 
     configure_logging()
     if settings.migrate_on_start:
-        # Before the workers start: they and the API expect the current schema.
+        # Once, before anything starts; the API and the workers then find the current schema.
         engine = create_db_engine(settings)
         upgrade(engine)
         engine.dispose()
+        settings = settings.model_copy(update={"migrate_on_start": False})
     supervisor = Supervisor(settings, settings.workers)
     supervisor.start()
     # uvicorn handles SIGTERM/SIGINT while it runs and re-raises the signal after its shutdown;
