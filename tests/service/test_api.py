@@ -169,7 +169,7 @@ def test_readyz_wants_a_recent_worker_heartbeat(settings: Settings) -> None:
         assert response.json()["checks"]["workers"] is False
 
 
-def test_dashboard_placeholder_at_root(client: TestClient) -> None:
+def test_dashboard_at_root_links_the_api_documentation(client: TestClient) -> None:
     response = client.get("/")
     assert response.status_code == 200
     assert response.headers["content-type"].startswith("text/html")
