@@ -89,6 +89,29 @@ def current_revision(engine: Engine) -> str | None:
         return MigrationContext.configure(connection).get_current_revision()
 
 
+@contextmanager
+def sqlite_foreign_keys_off(connection: Connection) -> Iterator[None]:
+    """On SQLite, foreign keys off around a schema change; nothing elsewhere.
+
+    SQLite alters a table by rebuilding it (Alembic's batch mode): a copy is created, filled,
+    the original dropped and the copy renamed. With foreign keys on, dropping ``missions``
+    would delete every shard and result through ``ON DELETE CASCADE``. The pragma only takes
+    effect outside a transaction, so it is set before the migration's transaction begins and
+    reset after it ended; ``migrations/env.py`` runs ``PRAGMA foreign_key_check`` before its commit.
+    """
+    if connection.dialect.name != "sqlite":
+        yield
+        return
+    driver = connection.connection.driver_connection
+    assert driver is not None and not connection.in_transaction()
+    driver.execute("PRAGMA foreign_keys=OFF")
+    try:
+        yield
+    finally:
+        connection.rollback()  # a failed migration leaves its transaction open: the pragma needs it closed
+        driver.execute("PRAGMA foreign_keys=ON")
+
+
 def upgrade(engine: Engine, revision: str = "head") -> None:
     """Apply migrations up to ``revision``; safe to call from several processes at once."""
     config = alembic_config()
@@ -99,9 +122,10 @@ def upgrade(engine: Engine, revision: str = "head") -> None:
         else:
             connection.execution_options(sqlite_begin="IMMEDIATE")
         try:
-            config.attributes["connection"] = connection
-            command.upgrade(config, revision)
-            connection.commit()
+            with sqlite_foreign_keys_off(connection):
+                config.attributes["connection"] = connection
+                command.upgrade(config, revision)
+                connection.commit()
         finally:
             if connection.dialect.name == "postgresql":
                 connection.rollback()
@@ -112,7 +136,7 @@ def upgrade(engine: Engine, revision: str = "head") -> None:
 def downgrade(engine: Engine, revision: str) -> None:
     """Revert migrations down to ``revision`` (``"base"`` drops every table)."""
     config = alembic_config()
-    with engine.connect() as connection:
+    with engine.connect() as connection, sqlite_foreign_keys_off(connection):
         config.attributes["connection"] = connection
         command.downgrade(config, revision)
         connection.commit()

@@ -60,6 +60,14 @@ _LIVE = _sql_list(LIVE)
 _TERMINAL = _sql_list(TERMINAL)
 
 
+#: A mission has a success summary exactly when it succeeded, and then all of it.
+SUCCESS_IFF_SUCCEEDED = "(status = 'succeeded') = (success_probability IS NOT NULL)"
+SUCCESS_COMPLETE = " AND ".join(
+    f"(success_probability IS NULL) = ({column} IS NULL)"
+    for column in ("success_required_duration_min", "success_ci95_low", "success_ci95_high")
+)
+
+
 class UTCDateTime(TypeDecorator[dt.datetime]):
     """Timezone-aware UTC timestamps on both backends (SQLite stores naive UTC text)."""
 
@@ -94,7 +102,11 @@ class Base(DeclarativeBase):
 
 
 class Mission(Base):
-    """One submitted request; its progress is the sum of its shards' ``runs_done``."""
+    """One submitted request; its progress is the sum of its shards' ``runs_done``.
+
+    The ``success_*`` columns repeat the merged result's ``success`` block, written in the
+    transaction that stores the result, so listing missions never reads whole results.
+    """
 
     __tablename__ = "missions"
 
@@ -109,6 +121,10 @@ class Mission(Base):
     created_at: Mapped[dt.datetime]
     started_at: Mapped[dt.datetime | None]
     finished_at: Mapped[dt.datetime | None]
+    success_required_duration_min: Mapped[float | None] = mapped_column(Float)
+    success_probability: Mapped[float | None] = mapped_column(Float)
+    success_ci95_low: Mapped[float | None] = mapped_column(Float)
+    success_ci95_high: Mapped[float | None] = mapped_column(Float)
 
     __table_args__ = (
         CheckConstraint(f"status IN ({_ALL})", name="status"),
@@ -116,6 +132,8 @@ class Mission(Base):
         CheckConstraint("status IN ('queued', 'cancelled') OR started_at IS NOT NULL", name="started"),
         CheckConstraint(f"(status IN ({_TERMINAL})) = (finished_at IS NOT NULL)", name="finished"),
         CheckConstraint("status != 'failed' OR error IS NOT NULL", name="failure_explained"),
+        CheckConstraint(SUCCESS_IFF_SUCCEEDED, name="success_iff_succeeded"),
+        CheckConstraint(SUCCESS_COMPLETE, name="success_complete"),
         Index("ix_missions_created", "created_at", "id"),
         Index("ix_missions_status_created", "status", "created_at", "id"),
         Index("ix_missions_request_hash", "request_hash", "status"),

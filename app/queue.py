@@ -13,7 +13,8 @@ whose lease was re-queued, or whose mission was cancelled, can no longer change 
 stale lease is re-queued by :meth:`MissionQueue.reap_expired` as a failed attempt; attempts wait
 ``backoff_base_s · 2**(k-1)`` and after ``max_attempts`` the mission fails with the error stored.
 A shard's samples are written in the same transaction as its ``succeeded`` state, and the
-transaction that completes the last shard also merges every shard into the stored result.
+transaction that completes the last shard also merges every shard into the stored result and
+copies its success summary onto the mission row (what lists show without reading results).
 
 Lock order (PostgreSQL): every write locks the mission row first, then its shards; the claim,
 the only statement that takes shard locks before the mission's, skips locked rows instead of
@@ -43,7 +44,7 @@ from app.settings import Settings
 from simcore import MODEL_VERSION
 from simcore.montecarlo import RunSamples, concatenate, summarize
 from simcore.request import MissionRequest
-from simcore.result import MissionResult
+from simcore.result import MissionResult, Success
 
 Clock = Callable[[], dt.datetime]
 
@@ -67,6 +68,8 @@ class MissionView:
     started_at: dt.datetime | None
     finished_at: dt.datetime | None
     error: str | None
+    request: dict[str, Any]  # the stored MissionRequest JSON
+    success: Success | None  # the merged result's success block, once the mission succeeded
 
 
 @dataclass(frozen=True)
@@ -222,6 +225,8 @@ class MissionQueue:
             missions.c.started_at,
             missions.c.finished_at,
             missions.c.error,
+            missions.c.request,
+            *_SUCCESS_COLUMNS,
         )
 
     @staticmethod
@@ -229,6 +234,12 @@ class MissionQueue:
         values = row._asdict()
         values["status"] = Status(values["status"])
         values["runs_done"] = int(values["runs_done"])
+        required, probability, low, high = (values.pop(column.name) for column in _SUCCESS_COLUMNS)
+        values["success"] = (
+            None
+            if probability is None
+            else Success(required_duration_min=required, probability=probability, ci95=(low, high))
+        )
         return MissionView(**values)
 
     def get(self, mission_id: str) -> MissionView | None:
@@ -390,7 +401,17 @@ class MissionQueue:
                     mission_id=lease.mission_id, result=merged.model_dump(mode="json"), created_at=now
                 )
             )
-            _finish_mission(conn, lease.mission_id, Status.SUCCEEDED, now)
+            success = merged.success
+            _finish_mission(
+                conn,
+                lease.mission_id,
+                Status.SUCCEEDED,
+                now,
+                success_required_duration_min=success.required_duration_min,
+                success_probability=success.probability,
+                success_ci95_low=success.ci95[0],
+                success_ci95_high=success.ci95[1],
+            )
             return Completion.MISSION_DONE
 
     def _merge(self, conn: Connection, lease: ShardLease, now: dt.datetime) -> MissionResult:
@@ -518,6 +539,13 @@ def _claim_sqlite(conn: Connection, now: dt.datetime, limit: int, values: dict[s
     return conn.execute(update(shards).where(shards.c.id.in_(picked)).values(**values).returning(*_CLAIMED)).all()
 
 
+_SUCCESS_COLUMNS = (
+    missions.c.success_required_duration_min,
+    missions.c.success_probability,
+    missions.c.success_ci95_low,
+    missions.c.success_ci95_high,
+)
+
 _CLAIMED = (shards.c.id, shards.c.mission_id, shards.c.number, shards.c.run_start, shards.c.run_stop, shards.c.attempts)
 
 
@@ -534,7 +562,7 @@ def _lock_mission(conn: Connection, mission_id: str) -> Status | None:
 
 
 def _finish_mission(
-    conn: Connection, mission_id: str, status: Status, now: dt.datetime, error: str | None = None
+    conn: Connection, mission_id: str, status: Status, now: dt.datetime, error: str | None = None, **values: Any
 ) -> None:
     conn.execute(
         update(missions)
@@ -544,6 +572,7 @@ def _finish_mission(
             error=error,
             finished_at=now,
             started_at=func.coalesce(missions.c.started_at, missions.c.created_at),
+            **values,
         )
     )
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from alembic import context
 from sqlalchemy import Connection
 
-from app.db import create_db_engine
+from app.db import create_db_engine, sqlite_foreign_keys_off
 from app.models import Base
 from app.settings import load_settings
 
@@ -19,6 +19,11 @@ def _run(connection: Connection) -> None:
     )
     with context.begin_transaction():
         context.run_migrations()
+        if connection.dialect.name == "sqlite":
+            # Foreign keys were off while tables were rebuilt: prove nothing dangles before committing.
+            dangling = connection.exec_driver_sql("PRAGMA foreign_key_check").all()
+            if dangling:
+                raise RuntimeError(f"migration left rows whose foreign keys match nothing: {dangling[:5]}")
 
 
 def run_migrations_online() -> None:
@@ -27,8 +32,9 @@ def run_migrations_online() -> None:
         _run(connection)
         return
     engine = create_db_engine(load_settings())
-    with engine.connect() as own_connection:
+    with engine.connect() as own_connection, sqlite_foreign_keys_off(own_connection):
         _run(own_connection)
+        own_connection.commit()
     engine.dispose()
 
 

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import datetime as dt
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, Field
 
 from app.queue import MissionView
+from simcore.result import Success
 
 StatusName = Literal["queued", "running", "succeeded", "failed", "cancelled"]
 
@@ -48,6 +49,10 @@ class MissionStatus(BaseModel):
     started_at: dt.datetime | None
     finished_at: dt.datetime | None
     error: str | None = Field(description="why the mission failed")
+    request: dict[str, Any] = Field(description="the MissionRequest as stored, every default filled in")
+    success: Success | None = Field(
+        description="P(flight time ≥ required duration) with its 95 % interval; null until the mission succeeded"
+    )
     links: MissionLinks
 
     @classmethod
@@ -65,6 +70,8 @@ class MissionStatus(BaseModel):
             started_at=view.started_at,
             finished_at=view.finished_at,
             error=view.error,
+            request=view.request,
+            success=view.success,
             links=mission_links(view.id),
         )
 

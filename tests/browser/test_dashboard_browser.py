@@ -151,6 +151,8 @@ def test_list_shows_live_progress_and_cancels(server: Any, new_page: Any) -> Non
     # Long enough to still be running when the button is pressed (the server's largest batch).
     long_id = server.submit({"label": "long mission", "monte_carlo": {"runs": 200_000}})
     page = new_page(server)
+    fetched: list[str] = []
+    page.on("request", lambda request: fetched.append(request.url))
     page.goto("/missions")
     row = page.locator(f"tr[data-mission-id='{long_id}']")
     row.wait_for()
@@ -172,6 +174,9 @@ def test_list_shows_live_progress_and_cancels(server: Any, new_page: Any) -> Non
     assert page.locator("#missions-body tr").first.get_attribute("data-mission-id") == quick_id  # newest first
     quick_row.locator("strong").wait_for()
     assert quick_row.locator("strong").text_content() == percent_text(success["probability"])
+    assert quick_row.locator("td.num .muted").text_content() == f" ≥ {success['required_duration_min']:.1f} min"
+    # The list items carry the success summary: no result is fetched for the table.
+    assert [url for url in fetched if url.endswith("/result")] == []
 
 
 def test_mission_page_follows_a_running_mission(server: Any, new_page: Any) -> None:
@@ -182,6 +187,12 @@ def test_mission_page_follows_a_running_mission(server: Any, new_page: Any) -> N
     assert page.is_visible("#progress-block")
     assert page.is_hidden("#result")
     assert re.match(r"Running: [\d,]+ of 200,000 runs", page.text_content("#mission-status"))
+    # The parameters are shown while the mission runs, the changed ones marked.
+    assert page.is_visible("#parameters-block")
+    runs_row = page.locator("#parameters tr[data-path='monte_carlo.runs']")
+    assert runs_row.locator("td").text_content() == "200000changed"
+    assert page.locator("#parameters tr[data-path='monte_carlo.seed'] td").text_content() == "7changed"
+    assert page.locator("#parameters tr[data-path='design.solar_coverage']").get_attribute("class") is None
     page.click("#mission-cancel")
     page.locator("#mission-status-badge", has_text="cancelled").wait_for()
     assert server.mission(mission_id)["status"] == "cancelled"
@@ -247,4 +258,15 @@ def test_edit_and_run_again_starts_from_the_mission(server: Any, new_page: Any) 
     assert page.input_value("#f-design-solar_coverage") == "0.45"
     assert page.input_value("#f-start_time_lst") == "10:30"
     assert page.is_checked("#f-clouds-enabled")
+    assert page.input_value("#f-monte_carlo-runs") == "500"
+
+
+def test_edit_and_run_again_works_before_the_mission_finished(keyed_server: Any, new_page: Any) -> None:
+    # No workers on this server: the mission stays queued, and its request still fills the form.
+    mission_id = keyed_server.submit({**QUICK, "design": {"solar_coverage": 0.6}}, key=keyed_server.api_key)
+    assert keyed_server.mission(mission_id)["status"] == "queued"
+    page = new_page(keyed_server)
+    page.goto(f"/?from={mission_id}")
+    page.locator("#submit-state", has_text="Filled in from mission").wait_for()
+    assert page.input_value("#f-design-solar_coverage") == "0.6"
     assert page.input_value("#f-monte_carlo-runs") == "500"

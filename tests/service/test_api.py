@@ -15,6 +15,7 @@ from app.main import create_app
 from app.queue import MissionQueue
 from app.settings import Settings
 from simcore import montecarlo
+from simcore.request import MissionRequest
 from tests.service.conftest import drain, make_settings, small_request, without_timings
 
 MISSIONS = "/api/v1/missions"
@@ -53,6 +54,29 @@ def test_status_shows_progress_timestamps_and_the_finished_state(client: TestCli
     assert done["status"] == "succeeded"
     assert done["progress"] == {"runs_done": 10, "runs_total": 10, "fraction": 1.0}
     assert done["created_at"] <= done["started_at"] <= done["finished_at"]
+
+
+def test_status_and_list_carry_the_request_and_the_success_summary(client: TestClient, settings: Settings) -> None:
+    # A partial body: the status shows the request as stored, every default filled in.
+    submitted = {"label": "coverage 0.5", "design": {"solar_coverage": 0.5}, "monte_carlo": {"runs": 6}}
+    mission_id = client.post(MISSIONS, json=submitted).json()["id"]
+    expected_request = MissionRequest.model_validate(submitted).model_dump(mode="json")
+    queued = client.get(f"{MISSIONS}/{mission_id}").json()
+    assert queued["request"] == expected_request
+    assert queued["request"]["design"]["solar_coverage"] == 0.5
+    assert queued["success"] is None
+    (listed,) = client.get(MISSIONS).json()["items"]
+    assert (listed["request"], listed["success"]) == (expected_request, None)
+
+    drain(settings)
+    result = client.get(f"{MISSIONS}/{mission_id}/result").json()
+    done = client.get(f"{MISSIONS}/{mission_id}").json()
+    assert done["success"] == result["success"]
+    assert set(done["success"]) == {"required_duration_min", "probability", "ci95"}
+    assert done["success"]["required_duration_min"] == 40.0
+    assert done["request"] == result["request"] == expected_request
+    (listed,) = client.get(MISSIONS, params={"status": "succeeded"}).json()["items"]
+    assert listed == done
 
 
 def test_result_and_samples_equal_one_uninterrupted_simulation(client: TestClient, settings: Settings) -> None:

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 from sqlalchemy import create_engine, inspect
 
+from app.db import head_revision
 from app.settings import Settings, SettingsError, load_settings
 from sortie.cli import main
 from sortie.commands.service import is_loopback
@@ -105,7 +106,7 @@ def test_db_upgrade_creates_the_schema(
     url = f"sqlite:///{tmp_path / 'fresh.db'}"
     monkeypatch.setenv("SORTIE_DATABASE_URL", url)
     assert main(["db", "upgrade"]) == 0
-    assert "database at revision 0001" in capsys.readouterr().out
+    assert f"database at revision {head_revision()}" in capsys.readouterr().out
     assert {"missions", "shards", "samples", "results", "workers"} <= set(inspect(create_engine(url)).get_table_names())
 
 

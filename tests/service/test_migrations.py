@@ -4,10 +4,13 @@ from __future__ import annotations
 
 from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
-from sqlalchemy import Engine, inspect
+from sqlalchemy import Engine, func, inspect, select, text
 
 from app.db import current_revision, downgrade, head_revision, upgrade
-from app.models import Base
+from app.models import Base, missions, results, samples, shards
+from app.queue import MissionQueue
+from app.settings import Settings
+from tests.service.conftest import drain, small_request
 
 
 def test_upgraded_schema_equals_the_models(engine: Engine) -> None:
@@ -36,3 +39,45 @@ def test_upgrade_is_idempotent_and_downgrade_removes_everything(engine: Engine) 
     assert set(inspect(engine).get_table_names()) == {"alembic_version"}
     upgrade(engine)
     assert set(inspect(engine).get_table_names()) == {*Base.metadata.tables, "alembic_version"}
+
+
+def _counts(engine: Engine) -> dict[str, int]:
+    with engine.connect() as conn:
+        return {name: conn.execute(select(func.count()).select_from(table)).scalar_one() for name, table in _DATA}
+
+
+_DATA = (("missions", missions), ("shards", shards), ("samples", samples), ("results", results))
+_SUMMARY = ("success_required_duration_min", "success_probability", "success_ci95_low", "success_ci95_high")
+
+
+def test_0002_keeps_existing_data_fills_in_success_and_reverts(engine: Engine, settings: Settings) -> None:
+    queue = MissionQueue(engine, settings)
+    finished = queue.submit(small_request(runs=6, clouds={"enabled": True})).mission.id
+    drain(settings)
+    queued = queue.submit(small_request(runs=6, seed=2)).mission.id
+    expected = queue.result(finished)["success"]
+    before = _counts(engine)
+    assert before == {"missions": 2, "shards": 4, "samples": 2, "results": 1}
+
+    downgrade(engine, "0001")
+    assert current_revision(engine) == "0001"
+    inspector = inspect(engine)
+    assert not set(_SUMMARY) & {c["name"] for c in inspector.get_columns("missions")}
+    assert not {"ck_missions_success_iff_succeeded", "ck_missions_success_complete"} & {
+        c["name"] for c in inspector.get_check_constraints("missions")
+    }
+    # Rebuilding the missions table (SQLite) must not cascade into its shards, samples and results.
+    assert _counts(engine) == before
+
+    upgrade(engine)
+    assert _counts(engine) == before
+    if engine.dialect.name == "sqlite":
+        with engine.connect() as conn:  # the pooled connection the migration used has them on again
+            assert conn.execute(text("PRAGMA foreign_keys")).scalar() == 1
+    summary = queue.get(finished).success
+    assert summary is not None and summary.model_dump(mode="json") == expected
+    assert queue.get(queued).success is None
+    assert queue.result(finished)["success"] == expected
+    # The queue goes on working on the migrated rows: the queued mission finishes with its summary.
+    drain(settings)
+    assert queue.get(queued).success.model_dump(mode="json") == queue.result(queued)["success"]

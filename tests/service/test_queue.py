@@ -226,6 +226,9 @@ def test_partial_unique_index_admits_one_live_mission_per_hash(engine: Engine, q
         conn.execute(insert(missions).values(id=uuid.uuid4().hex, **row))
 
 
+_T = dt.datetime(2026, 1, 1, tzinfo=dt.UTC)
+
+
 @pytest.mark.parametrize(
     ("table", "change"),
     [
@@ -235,6 +238,9 @@ def test_partial_unique_index_admits_one_live_mission_per_hash(engine: Engine, q
         ("shards", {"runs_done": 99}),
         ("missions", {"status": "failed", "finished_at": dt.datetime(2026, 1, 1, tzinfo=dt.UTC)}),  # no error
         ("missions", {"status": "succeeded"}),  # finished without finished_at
+        ("missions", {"status": "succeeded", "started_at": _T, "finished_at": _T}),  # no success summary
+        ("missions", {"status": "succeeded", "started_at": _T, "finished_at": _T, "success_probability": 0.5}),
+        ("missions", {"success_probability": 0.5, "success_required_duration_min": 40.0}),  # queued with a summary
     ],
 )
 def test_check_constraints_reject_inconsistent_states(
@@ -325,6 +331,9 @@ def test_merged_result_is_identical_to_one_simulate_call(queue: MissionQueue) ->
     assert stored["timings_s"]["simulate"] == pytest.approx(1.5)
     view = queue.get(mission.id)
     assert (view.status, view.runs_done) == (Status.SUCCEEDED, 10)
+    # The mission row carries the result's success block, and the request as submitted.
+    assert view.success is not None and view.success.model_dump(mode="json") == stored["success"]
+    assert view.request == request.model_dump(mode="json") == stored["request"]
 
 
 def test_complete_rejects_samples_of_other_runs(queue: MissionQueue) -> None:

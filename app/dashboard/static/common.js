@@ -2,7 +2,6 @@
 // and the flattening of request JSON that the mission and compare pages diff.
 
 const KEY_STORAGE = "sortie.apiKey";
-const SUCCESS_STORAGE = "sortie.success.";
 
 export class ApiError extends Error {
   constructor(status, payload) {
@@ -173,17 +172,6 @@ export function differingPaths(requests) {
     }
   }
   return paths;
-}
-
-// ---------------------------------------------------------------- results
-
-/** Success probability of a finished mission; results never change, so it is remembered. */
-export async function successOf(id) {
-  const cached = storage()?.getItem(SUCCESS_STORAGE + id);
-  if (cached) return JSON.parse(cached);
-  const { data } = await api(missionPath(id, "/result"));
-  storage()?.setItem(SUCCESS_STORAGE + id, JSON.stringify(data.success));
-  return data.success;
 }
 
 // ---------------------------------------------------------------- plots

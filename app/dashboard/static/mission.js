@@ -34,6 +34,7 @@ const progressBar = document.getElementById("mission-progress");
 const progressText = document.getElementById("progress-text");
 const cancelButton = document.getElementById("mission-cancel");
 const resultBlock = document.getElementById("result");
+const parametersBlock = document.getElementById("parameters-block");
 
 function describeStatus(mission) {
   const { runs_done: done, runs_total: total, fraction } = mission.progress;
@@ -88,6 +89,10 @@ async function follow() {
     return;
   }
   showStatus(mission);
+  if (parametersBlock.hidden) {
+    parameterTables(mission.request); // a mission's request never changes: drawn once
+    parametersBlock.hidden = false;
+  }
   if (LIVE.has(mission.status)) {
     setTimeout(follow, POLL_MS);
   } else if (mission.status === "succeeded") {
@@ -303,7 +308,6 @@ function showResult(result) {
   resultBlock.hidden = false;
   quantileTable(result);
   metaList(result);
-  parameterTables(result.request);
   Promise.all([survivalPlot(result, theme), histogramPlot(result, theme)]).then(() => {
     root.dataset.plotted = "true";
   });

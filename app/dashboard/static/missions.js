@@ -10,7 +10,6 @@ import {
   initApiKey,
   missionPath,
   shortId,
-  successOf,
 } from "./common.js";
 
 initApiKey();
@@ -65,7 +64,7 @@ function buildRow(mission) {
   };
   if (mission.label) cells.name.append(" ", element("code", { class: "muted", text: shortId(mission.id) }));
   const row = element("tr", { "data-mission-id": mission.id }, ...Object.values(cells));
-  return { row, cells, select, cancel, success: false };
+  return { row, cells, select, cancel };
 }
 
 function updateRow(entry, mission) {
@@ -80,21 +79,13 @@ function updateRow(entry, mission) {
   text.textContent = `${formatInteger(mission.progress.runs_done)} / ${formatInteger(mission.progress.runs_total)}`;
   select.disabled = mission.status !== "succeeded";
   cancel.hidden = !LIVE.has(mission.status);
-  if (mission.status === "succeeded" && !entry.success) {
-    entry.success = true;
-    cells.success.textContent = "…";
-    successOf(mission.id)
-      .then((success) => {
-        cells.success.replaceChildren(
-          element("strong", { text: formatPercent(success.probability) }),
-          element("span", { class: "muted", text: ` ≥ ${formatMinutes(success.required_duration_min)} min` }),
-        );
-      })
-      .catch(() => {
-        entry.success = false;
-        cells.success.textContent = "–";
-      });
-  } else if (mission.status !== "succeeded") {
+  const { success } = mission;
+  if (success) {
+    cells.success.replaceChildren(
+      element("strong", { text: formatPercent(success.probability) }),
+      element("span", { class: "muted", text: ` ≥ ${formatMinutes(success.required_duration_min)} min` }),
+    );
+  } else {
     cells.success.textContent = mission.status === "failed" && mission.error ? mission.error : "–";
   }
 }

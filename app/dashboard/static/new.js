@@ -269,7 +269,7 @@ form.addEventListener("submit", async (event) => {
 async function startFrom(id) {
   submitState.textContent = `Loading the request of mission ${shortId(id)}…`;
   try {
-    const { data } = await api(missionPath(id, "/result"));
+    const { data } = await api(missionPath(id));
     fill(data.request);
     submitState.textContent = `Filled in from mission ${shortId(id)}.`;
   } catch (error) {
