@@ -1,0 +1,108 @@
+"""Mission-start optimisation (MODEL.md §8): at what start time is the flight longest, or most likely to last?
+
+For the request's date, every start time on the step's clock grid from sunrise to sunset is
+flown with the Monte Carlo engine (:func:`simcore.montecarlo.simulate_runs`). Clear sky: the
+longest flight decides — one run per start when the request has no random input (a σ-shift set
+or σ = 0, no uncertainty multipliers), otherwise the median of the request's runs. Clouds: the
+highest success probability for ``required_duration_min`` decides (ties: the longer median, then
+the earlier start).
+
+Common random numbers. Every start time flies the same run indices of the same seed, so run i
+meets the same irradiance draws and the same cloud sequence (relative to take-off) at every
+start (:mod:`simcore.draws`). Differences between starts then come from the start time, not from
+sampling noise, and the scan can be compared point to point.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from simcore.montecarlo import simulate_runs
+from simcore.request import MissionRequest
+from simcore.statistics import wilson_interval
+from simcore.studies.start_times import daylight_starts_min, hhmm, sunrise_sunset_min
+
+
+def is_deterministic(request: MissionRequest) -> bool:
+    """Whether every run of the request is the same flight (clear sky, no draw of ξ, α_b or α_PV)."""
+    irr = request.irradiance
+    no_xi = irr.sigma_shift is not None or (irr.sigma_dni_wm2 == 0.0 and irr.sigma_dhi_wm2 == 0.0)
+    no_multipliers = request.uncertainty.battery_rel == 0.0 and request.uncertainty.pv_efficiency_rel == 0.0
+    return not request.clouds.enabled and no_xi and no_multipliers
+
+
+def scan_plan(request: MissionRequest, step_min: int = 15) -> tuple[list[str], int]:
+    """The start times a best-start scan flies and the runs per start."""
+    starts = [hhmm(m) for m in daylight_starts_min(request.date, request.location, step_min)]
+    return starts, 1 if is_deterministic(request) else request.monte_carlo.runs
+
+
+def best_start(
+    request: MissionRequest,
+    step_min: int = 15,
+    progress: Callable[[int, int], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
+) -> dict:
+    """Scan the start times of the request's date (INTERFACE.md ``sortie study best-start``).
+
+    Returns ``{"best_start_lst", "flight_time_min", "scan": [{"start_lst", "flight_time_min",
+    "success_probability", …}], …}``; ``flight_time_min`` is the median over the runs (the
+    flight itself when deterministic). ``progress(runs_done, runs_total)`` reports as runs finish;
+    ``should_stop()`` is polled between chunks (:class:`~simcore.montecarlo.Cancelled`).
+    """
+    starts, runs = scan_plan(request, step_min)
+    total = len(starts) * runs
+    required = request.required_duration_min
+    scan = []
+    for index, start in enumerate(starts):
+        case = request.with_overrides(start_time_lst=start, monte_carlo={"runs": runs})
+        done = index * runs
+        samples = simulate_runs(
+            case,
+            0,
+            runs,
+            progress=None if progress is None else (lambda n, done=done: progress(done + n, total)),
+            should_stop=should_stop,
+        )
+        ft = samples.flight_time_min
+        successes = int(np.count_nonzero(ft >= required))
+        low, high = wilson_interval(np.array([successes]), runs)
+        scan.append(
+            {
+                "start_lst": start,
+                "flight_time_min": float(np.median(ft)),
+                "success_probability": successes / runs,
+                "success_ci95": [float(low[0]), float(high[0])],
+                "censored": int(np.count_nonzero(samples.censored)),
+            }
+        )
+    criterion = "success_probability" if request.clouds.enabled else "flight_time"
+    rise, sets = sunrise_sunset_min(request.date, request.location)
+    out = {
+        "date": request.date.isoformat(),
+        "criterion": criterion,
+        "required_duration_min": required,
+        "runs_per_start": runs,
+        "seed": request.monte_carlo.seed,
+        "step_min": step_min,
+        "sunrise_lst": hhmm(rise),
+        "sunset_lst": hhmm(sets),
+        "best_start_lst": None,
+        "flight_time_min": None,
+        "success_probability": None,
+        "scan": scan,
+        "request_hash": request.request_hash(),
+    }
+    if scan:
+        if criterion == "flight_time":
+            best = max(scan, key=lambda s: s["flight_time_min"])
+        else:
+            best = max(scan, key=lambda s: (s["success_probability"], s["flight_time_min"]))
+        out.update(
+            best_start_lst=best["start_lst"],
+            flight_time_min=best["flight_time_min"],
+            success_probability=best["success_probability"],
+        )
+    return out

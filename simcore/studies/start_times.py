@@ -1,0 +1,65 @@
+"""Start times of the studies: whole-minute clock times from sunrise to sunset (MODEL.md §8).
+
+Starts lie on the clock grid of the step (with 15 min: …, 11:00, 11:15, …), so every instance of
+a scan is a request the ``simulate`` command can repeat; sunrise and sunset are those of the
+solar geometry of MODEL.md §4.1 (:func:`simcore.sun.sunrise_sunset_lst_h`).
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+import math
+
+import numpy as np
+
+from simcore import sun
+from simcore.request import Location
+
+MINUTES_PER_DAY = 24 * 60
+
+
+def day_of_year(date: dt.date) -> int:
+    """Day of year, 1 = 1 January."""
+    return date.timetuple().tm_yday
+
+
+def dates_of_year(year: int, day_step: int = 1) -> list[dt.date]:
+    """Every ``day_step``-th day of ``year`` from 1 January."""
+    if day_step < 1:
+        raise ValueError(f"day_step must be >= 1, got {day_step}")
+    first = dt.date(year, 1, 1)
+    n_days = (dt.date(year + 1, 1, 1) - first).days
+    return [first + dt.timedelta(days=k) for k in range(0, n_days, day_step)]
+
+
+def sunrise_sunset_min(date: dt.date, location: Location) -> tuple[float, float]:
+    """Sunrise and sunset of ``date`` at ``location`` in minutes after 00:00 LST."""
+    rise_h, set_h = sun.sunrise_sunset_lst_h(
+        day_of_year(date), location.latitude_deg, location.longitude_deg, location.standard_meridian_deg
+    )
+    return float(rise_h) * 60.0, float(set_h) * 60.0
+
+
+def daylight_starts_min(date: dt.date, location: Location, step_min: int) -> np.ndarray:
+    """Start times [min after 00:00 LST] on the ``step_min`` clock grid from sunrise to sunset, inclusive.
+
+    Empty on a day without daylight. Starts are kept within the day (00:00–23:59).
+    """
+    if step_min < 1:
+        raise ValueError(f"step_min must be >= 1, got {step_min}")
+    rise, sets = sunrise_sunset_min(date, location)
+    first = max(math.ceil(rise / step_min - 1e-9) * step_min, 0)
+    last = min(math.floor(sets / step_min + 1e-9) * step_min, MINUTES_PER_DAY - 1)
+    return np.arange(first, last + 1, step_min, dtype=np.int64)
+
+
+def solar_noon_min(date: dt.date, location: Location) -> int:
+    """Solar noon of ``date`` rounded to the minute [min after 00:00 LST] (midway between sunrise and sunset)."""
+    rise, sets = sunrise_sunset_min(date, location)
+    return int(round(0.5 * (rise + sets)))
+
+
+def hhmm(minutes: float) -> str:
+    """Minutes after midnight → ``"HH:MM"`` (rounded to the minute)."""
+    total = int(round(minutes)) % MINUTES_PER_DAY
+    return f"{total // 60:02d}:{total % 60:02d}"
