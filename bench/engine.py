@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from simcore import energy
+from simcore.draws import draw_runs
 from simcore.montecarlo import setup_for, simulate, simulate_runs
 from simcore.request import MissionRequest
 
@@ -61,6 +62,11 @@ def main() -> None:
     )
     process_s = time.perf_counter() - t0
 
+    setup = setup_for(request)
+    t0 = time.perf_counter()
+    draw_runs(setup, 0, runs)
+    draws_s = time.perf_counter() - t0
+
     n_ref = args.reference_runs
     t0 = time.perf_counter()
     ref = simulate_runs(request, 0, n_ref, engine="reference")
@@ -78,6 +84,7 @@ def main() -> None:
                 "profile_s": round(profile_s, 4),
                 "simulate_10k_s": round(fast, 4),
                 "simulate_10k_all_s": [round(x, 4) for x in fast_s],
+                "draws_10k_s": round(draws_s, 4),
                 "sortie_simulate_process_s": round(process_s, 3),
                 "reference_runs": n_ref,
                 "reference_s_per_run": round(reference_s / n_ref, 4),

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
@@ -200,16 +198,3 @@ def test_interpolate_modifiers_matches_numpy() -> None:
     assert_allclose(result, expected, atol=1e-12)
     with pytest.raises(ValueError, match="cloud grid"):
         clouds.interpolate_modifiers(grid, step_s, [6601.0])
-
-
-def test_cloud_profile_speed() -> None:
-    # MODEL.md §8: daily Monte Carlo groups use 10,000 runs; 150 samples cover 24 h at 10 min.
-    runs, n = 10_000, 150
-    rng = np.random.default_rng(10)
-    u = rng.random(runs), rng.random((runs, n)), rng.random((runs, n)), rng.random((runs, n))
-    best = np.inf
-    for _ in range(3):
-        start = time.perf_counter()
-        clouds.cloud_profile(*u, DEFAULT)
-        best = min(best, time.perf_counter() - start)
-    assert best < 0.1

@@ -78,7 +78,8 @@ def render_summary(request: MissionRequest, result: MissionResult) -> str:
     ]
     survival = result.survival
     step = 5.0
-    t = 0.0
+    # start the table at the last 5-min mark where every run is still flying
+    t = step * int(ft.min // step)
     while t <= survival.t_min[-1] + 1e-9:
         index = min(int(round(t / 0.1)), len(survival.t_min) - 1)
         lines.append(f"  {t:7.0f}   {_percent(survival.probability[index]):>8}")
