@@ -96,8 +96,8 @@ def sqlite_foreign_keys_off(connection: Connection) -> Iterator[None]:
     SQLite alters a table by rebuilding it (Alembic's batch mode): a copy is created, filled,
     the original dropped and the copy renamed. With foreign keys on, dropping ``missions``
     would delete every shard and result through ``ON DELETE CASCADE``. The pragma only takes
-    effect outside a transaction, so it is set before the migration's transaction begins and
-    reset after it ended; ``migrations/env.py`` runs ``PRAGMA foreign_key_check`` before its commit.
+    effect outside a transaction, so it is set before the migrations' transactions begin and reset
+    after they ended; ``migrations/env.py`` runs ``PRAGMA foreign_key_check`` before each one commits.
     """
     if connection.dialect.name != "sqlite":
         yield

@@ -268,6 +268,11 @@ class MissionQueue:
         next_cursor = encode_cursor(views[-1].created_at, views[-1].id) if len(rows) > limit else None
         return views, next_cursor
 
+    def has_missions(self) -> bool:
+        """Whether any mission, in any state, is stored."""
+        with self.engine.connect() as conn:
+            return conn.execute(select(missions.c.id).limit(1)).first() is not None
+
     def result(self, mission_id: str) -> dict[str, Any] | None:
         """The stored MissionResult (JSON) of a succeeded mission."""
         with self.engine.connect() as conn:

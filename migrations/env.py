@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from alembic import context
+from alembic.runtime.migration import MigrationContext
 from sqlalchemy import Connection
 
 from app.db import create_db_engine, sqlite_foreign_keys_off
@@ -10,20 +13,26 @@ from app.models import Base
 from app.settings import load_settings
 
 
+def _check_foreign_keys(ctx: MigrationContext, step: Any, **_: Any) -> None:
+    """SQLite: foreign keys are off while migrations rebuild tables; prove nothing dangles before the step commits."""
+    assert ctx.connection is not None
+    dangling = ctx.connection.exec_driver_sql("PRAGMA foreign_key_check").all()
+    if dangling:
+        raise RuntimeError(f"migration {step} left rows whose foreign keys match nothing: {dangling[:5]}")
+
+
 def _run(connection: Connection) -> None:
+    sqlite = connection.dialect.name == "sqlite"
     context.configure(
         connection=connection,
         target_metadata=Base.metadata,
-        render_as_batch=connection.dialect.name == "sqlite",
+        render_as_batch=sqlite,
         compare_type=True,
+        # Called inside each migration's transaction (SQLite runs one transaction per migration).
+        on_version_apply=[_check_foreign_keys] if sqlite else [],
     )
     with context.begin_transaction():
         context.run_migrations()
-        if connection.dialect.name == "sqlite":
-            # Foreign keys were off while tables were rebuilt: prove nothing dangles before committing.
-            dangling = connection.exec_driver_sql("PRAGMA foreign_key_check").all()
-            if dangling:
-                raise RuntimeError(f"migration left rows whose foreign keys match nothing: {dangling[:5]}")
 
 
 def run_migrations_online() -> None:

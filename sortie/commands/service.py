@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import ipaddress
+import socket
 import sys
 import time
 
@@ -49,27 +50,53 @@ def serve(args: argparse.Namespace) -> int:
 
     import uvicorn
 
+    from app.admission import Refused, submit_default_if_empty
     from app.db import create_db_engine, upgrade
     from app.main import create_app
+    from app.queue import MissionQueue
     from worker.supervision import Interruption, Supervisor, configure_logging
 
+    class Server(uvicorn.Server):
+        """uvicorn's server, announcing the dashboard's address once it listens."""
+
+        async def startup(self, sockets: list[socket.socket] | None = None) -> None:
+            await super().startup(sockets)
+            if self.started:
+                port = self.servers[0].sockets[0].getsockname()[1]
+                print(f"Sortie is running at {dashboard_url(args.host, port)}", flush=True)
+
     configure_logging()
-    if settings.migrate_on_start:
-        # Once, before anything starts; the API and the workers then find the current schema.
+    if settings.migrate_on_start or args.submit_default_if_empty:
         engine = create_db_engine(settings)
-        upgrade(engine)
+        if settings.migrate_on_start:
+            # Once, before anything starts; the API and the workers then find the current schema.
+            upgrade(engine)
+            settings = settings.model_copy(update={"migrate_on_start": False})
+        if args.submit_default_if_empty:
+            try:
+                submission = submit_default_if_empty(MissionQueue(engine, settings))
+            except Refused as err:
+                print(f"sortie serve: the default case is not submitted: {err}", file=sys.stderr)
+            else:
+                if submission is not None:
+                    print(f"Submitted the default case as mission {submission.mission.id}", flush=True)
         engine.dispose()
-        settings = settings.model_copy(update={"migrate_on_start": False})
     supervisor = Supervisor(settings, settings.workers)
     supervisor.start()
+    server = Server(uvicorn.Config(create_app(settings), host=args.host, port=args.port, log_level="info"))
     # uvicorn handles SIGTERM/SIGINT while it runs and re-raises the signal after its shutdown;
     # these handlers take that re-raise, so the process goes on to stop its workers and exit 0.
     Interruption()
     try:
-        uvicorn.run(create_app(settings), host=args.host, port=args.port, log_level="info")
+        server.run()
     finally:
         supervisor.stop()
     return 0
+
+
+def dashboard_url(host: str, port: int) -> str:
+    """``http://HOST:PORT/``, with an IPv6 address in brackets."""
+    return f"http://[{host}]:{port}/" if ":" in host else f"http://{host}:{port}/"
 
 
 def work(args: argparse.Namespace) -> int:
@@ -132,6 +159,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--port", type=int, default=8000)
     p.add_argument("--workers", type=_count, help="embedded worker processes (default: SORTIE_WORKERS, 2)")
     p.add_argument("--insecure", action="store_true", help="allow a non-loopback address without SORTIE_API_KEYS")
+    p.add_argument(
+        "--submit-default-if-empty",
+        action="store_true",
+        help="when the database holds no mission, submit the study's default case first (a first visit shows a curve)",
+    )
     p.set_defaults(handler=serve)
 
     p = sub.add_parser(

@@ -11,7 +11,7 @@ from sqlalchemy import create_engine, inspect
 from app.db import head_revision
 from app.settings import Settings, SettingsError, load_settings
 from sortie.cli import main
-from sortie.commands.service import is_loopback
+from sortie.commands.service import dashboard_url, is_loopback
 
 
 @pytest.fixture(autouse=True)
@@ -115,3 +115,11 @@ def test_worker_concurrency_must_be_positive(capsys: pytest.CaptureFixture[str])
         main(["worker", "--concurrency", "0"])
     assert err.value.code == 2
     assert "must be at least 1" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("host", "url"),
+    [("127.0.0.1", "http://127.0.0.1:8000/"), ("localhost", "http://localhost:8000/"), ("::1", "http://[::1]:8000/")],
+)
+def test_dashboard_url_names_host_and_port(host: str, url: str) -> None:
+    assert dashboard_url(host, 8000) == url

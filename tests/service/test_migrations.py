@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import pytest
 from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
-from sqlalchemy import Engine, func, inspect, select, text
+from sqlalchemy import Engine, func, insert, inspect, select, text
 
-from app.db import current_revision, downgrade, head_revision, upgrade
+from app.db import create_db_engine, current_revision, downgrade, head_revision, upgrade
 from app.models import Base, missions, results, samples, shards
 from app.queue import MissionQueue
 from app.settings import Settings
-from tests.service.conftest import drain, small_request
+from tests.service.conftest import drain, make_settings, small_request
 
 
 def test_upgraded_schema_equals_the_models(engine: Engine) -> None:
@@ -81,3 +84,21 @@ def test_0002_keeps_existing_data_fills_in_success_and_reverts(engine: Engine, s
     # The queue goes on working on the migrated rows: the queued mission finishes with its summary.
     drain(settings)
     assert queue.get(queued).success.model_dump(mode="json") == queue.result(queued)["success"]
+
+
+def test_sqlite_migration_that_would_leave_dangling_rows_is_rolled_back(tmp_path: Path) -> None:
+    settings = make_settings(f"sqlite:///{tmp_path / 'sortie.db'}")
+    engine = create_db_engine(settings)
+    upgrade(engine, "0001")
+    with engine.connect() as conn:
+        conn.connection.driver_connection.execute("PRAGMA foreign_keys=OFF")
+        with conn.begin():
+            conn.execute(insert(samples).values(shard_id=12345, runs=1, flight_time_min=b"\0" * 8, censored=b"\0"))
+        conn.connection.driver_connection.execute("PRAGMA foreign_keys=ON")
+    with pytest.raises(RuntimeError, match="foreign keys match nothing"):
+        upgrade(engine)
+    assert current_revision(engine) == "0001"
+    assert "success_probability" not in {c["name"] for c in inspect(engine).get_columns("missions")}
+    with engine.connect() as conn:
+        assert conn.execute(text("PRAGMA foreign_keys")).scalar() == 1
+    engine.dispose()

@@ -9,11 +9,11 @@ from fastapi import APIRouter, HTTPException, Query, Response, status
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import StreamingResponse
 
+from app.admission import Refused, admit
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
 from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
 from app.models import Status
 from app.queue import InvalidCursor, MissionNotFound, MissionQueue, MissionView
-from simcore.mission import RequestError, check_request
 from simcore.montecarlo import RunSamples
 from simcore.request import MissionRequest
 from simcore.result import MissionResult
@@ -68,18 +68,10 @@ def submit_mission(
     request: MissionRequest, response: Response, queue: QueueDep, settings: SettingsDep
 ) -> MissionAccepted:
     """Queue a mission (202), or answer with an identical live or already computed one."""
-    runs = request.monte_carlo.runs
-    if runs > settings.max_runs_per_request:
-        raise _invalid(
-            ("body", "monte_carlo", "runs"),
-            f"Input should be less than or equal to {settings.max_runs_per_request} on this server",
-            runs,
-            kind="less_than_equal",
-        )
     try:
-        check_request(request)
-    except RequestError as err:
-        raise _invalid(("body", *err.loc), err.message, None) from err
+        admit(request, settings)
+    except Refused as err:
+        raise _invalid(("body", *err.loc), err.message, err.value, kind=err.kind) from err
     submission = queue.submit(request)
     mission = submission.mission
     if mission.status is Status.SUCCEEDED:
