@@ -1,0 +1,241 @@
+"""``sortie study``: mission-start optimisation, the clear-sky yearly scan and the study groups (MODEL.md §8)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from simcore.studies.best_start import best_start
+from simcore.studies.groups import GROUP_NAMES, GroupOptions, run_group
+from simcore.studies.report import group_tables, headline
+from simcore.studies.year_scan import SIGMA_SHIFTS, year_scan
+from sortie.commands.requests import EXIT_INVALID, InvalidRequest, load_request
+from sortie.commands.simulate import ProgressBar
+
+#: Range of a σ-shift α_σ (the request's ``irradiance.sigma_shift``).
+SIGMA_SHIFT_RANGE = (-5.0, 5.0)
+
+
+def sigma_shifts_arg(text: str) -> list[float]:
+    """``"-3,-2,-1,0,1,2,3"`` → the σ-shifts, each within :data:`SIGMA_SHIFT_RANGE`."""
+    try:
+        shifts = [float(part) for part in text.split(",") if part.strip()]
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}") from err
+    low, high = SIGMA_SHIFT_RANGE
+    if not shifts or any(not low <= a <= high for a in shifts):
+        raise argparse.ArgumentTypeError(f"σ-shifts must be numbers in [{low:g}, {high:g}], got {text!r}")
+    return shifts
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from err
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def progress_bar(args: argparse.Namespace, label: str) -> tuple[Callable[[int, int], None] | None, Callable[[], None]]:
+    """A ``progress(done, total)`` drawing a bar on stderr (when wanted), and the function that closes it."""
+    if args.quiet or not (sys.stderr.isatty() or args.progress):
+        return None, lambda: None
+    bars: list[ProgressBar] = []
+
+    def update(done: int, total: int) -> None:
+        if not bars:
+            bars.append(ProgressBar(total, sys.stderr, label))
+        bars[0](done)
+
+    def close() -> None:
+        if bars:
+            bars[0].close()
+
+    return update, close
+
+
+def _emit(args: argparse.Namespace, answer: dict[str, Any], summary: str) -> None:
+    if args.json:
+        json.dump(answer, sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(summary)
+
+
+def _best_start_summary(answer: dict[str, Any]) -> str:
+    deciding = (
+        "longest flight"
+        if answer["criterion"] == "flight_time"
+        else f"highest P(still flying at {answer['required_duration_min']:g} min)"
+    )
+    lines = [
+        f"{answer['date']}: sunrise {answer['sunrise_lst']}, sunset {answer['sunset_lst']} LST; "
+        f"{answer['runs_per_start']} run(s) per start, decided by the {deciding}",
+        f"best start {answer['best_start_lst']} LST: median flight {answer['flight_time_min']:.2f} min, "
+        f"P(≥ {answer['required_duration_min']:g} min) = {100.0 * answer['success_probability']:.1f} %",
+        "",
+        "  start   flight [min]   P(success)",
+    ]
+    for s in answer["scan"]:
+        lines.append(f"  {s['start_lst']}   {s['flight_time_min']:12.2f}   {100.0 * s['success_probability']:8.1f} %")
+    return "\n".join(lines)
+
+
+def _year_summary(answer: dict[str, Any]) -> str:
+    best = answer["best"]
+    lines = [
+        f"{answer['year']}: {answer['instances']} (day, start) instances, {answer['simulations']} simulations, "
+        f"step {answer['step_min']} min, α_σ ∈ {{{', '.join(f'{a:g}' for a in answer['sigma_shifts'])}}}",
+        f"best clear-sky flight {best['flight_time_min']:.2f} min on {best['date']} at {best['start_lst']} LST"
+        if best
+        else "no daylight start in the scanned days",
+        "share of instances reaching: "
+        + ", ".join(f"{t} min {100.0 * p:.1f} %" for t, p in answer["fraction_ge"].items()),
+        "",
+        "  date    best start   max flight [min]",
+    ]
+    for day in answer["days"]:
+        if day["max_flight_time_min"] is not None and day["date"].endswith(("-01", "-15")):
+            lines.append(f"  {day['date']}   {day['best_start_lst']}       {day['max_flight_time_min']:8.2f}")
+    return "\n".join(lines)
+
+
+def _group_summary(answer: dict[str, Any], seconds: float) -> str:
+    lines = [f"{answer['group']}: {answer['description']}", f"{answer['simulations']} simulations in {seconds:.1f} s"]
+    lines += [f"  {quantity}: {value}" for _, quantity, value in headline({answer["group"]: answer})]
+    return "\n".join(lines)
+
+
+def run_best_start(args: argparse.Namespace) -> int:
+    overrides = {"monte_carlo": {"runs": args.runs}} if args.runs is not None else None
+    try:
+        request = load_request(args.request, overrides)
+    except InvalidRequest as err:
+        print(f"sortie study best-start: {err}", file=sys.stderr)
+        return EXIT_INVALID
+    progress, close = progress_bar(args, "runs")
+    answer = best_start(request, args.step_min, progress=progress)
+    close()
+    _emit(args, answer, _best_start_summary(answer))
+    return 0
+
+
+def run_year_scan(args: argparse.Namespace) -> int:
+    try:
+        request = load_request(args.request)
+    except InvalidRequest as err:
+        print(f"sortie study year-scan: {err}", file=sys.stderr)
+        return EXIT_INVALID
+    progress, close = progress_bar(args, "days")
+    answer = year_scan(request, args.step_min, args.sigma_shifts, day_step=args.day_step, progress=progress)
+    close()
+    _emit(args, answer, _year_summary(answer))
+    return 0
+
+
+def write_group(out_dir: Path, answer: dict[str, Any]) -> list[Path]:
+    """Write a group's answer as ``<group>.json`` and its CSV tables into ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / f"{answer['group']}.json"]
+    paths[0].write_text(json.dumps(answer))
+    for name, text in group_tables(answer).items():
+        paths.append(out_dir / name)
+        paths[-1].write_text(text)
+    return paths
+
+
+def group_options(args: argparse.Namespace) -> GroupOptions:
+    """The :class:`GroupOptions` of ``--runs``, ``--step-min``, ``--day-step`` and ``--request``."""
+    chosen: dict[str, Any] = {"day_step": args.day_step}
+    if args.runs is not None:
+        chosen["runs"] = args.runs
+    if args.step_min is not None:
+        chosen["step_min"] = args.step_min
+    if args.request is not None:
+        chosen["base"] = load_request(args.request)
+    return GroupOptions(**chosen)
+
+
+def run_group_command(args: argparse.Namespace) -> int:
+    try:
+        options = group_options(args)
+    except InvalidRequest as err:
+        print(f"sortie study run: {err}", file=sys.stderr)
+        return EXIT_INVALID
+    progress, close = progress_bar(args, "units")
+    started = time.perf_counter()
+    answer = run_group(args.group, options, processes=args.processes, progress=progress)
+    seconds = time.perf_counter() - started
+    close()
+    if args.out is not None:
+        write_group(Path(args.out), answer)
+    _emit(args, answer, _group_summary(answer, seconds))
+    return 0
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print the answer as JSON instead of a summary")
+    p.add_argument("--progress", action="store_true", help="show the progress bar even when stderr is not a terminal")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    study = sub.add_parser(
+        "study",
+        help="start-time optimisation, yearly scans and the study groups",
+        description="Studies over many missions: best start time, the clear-sky yearly scan, the study groups.",
+    )
+    commands = study.add_subparsers(dest="study_command", required=True, metavar="STUDY")
+
+    p = commands.add_parser(
+        "best-start",
+        help="the best start time of the request's date",
+        description="Scan start times from sunrise to sunset: the longest flight (clear sky) or the highest "
+        "success probability for required_duration_min (clouds), with common random numbers across starts.",
+    )
+    p.add_argument("request", nargs="?", help="request JSON file, or - for stdin (default: the default case)")
+    p.add_argument("--step-min", type=positive_int, default=15, help="start-time step [min] (default 15)")
+    p.add_argument("--runs", type=positive_int, help="override monte_carlo.runs (runs per start)")
+    _common(p)
+    p.set_defaults(handler=run_best_start)
+
+    p = commands.add_parser(
+        "year-scan",
+        help="clear-sky flight time of every day × start time × σ-shift",
+        description="Every day of the request's year × every start time from sunrise to sunset, clear sky, "
+        "at each σ-shift α_σ (deterministic bias ν₀ + α_σ σ).",
+    )
+    p.add_argument("request", nargs="?", help="request JSON file, or - for stdin (default: the default case)")
+    p.add_argument("--step-min", type=positive_int, default=15, help="start-time step [min] (default 15)")
+    p.add_argument(
+        "--sigma-shifts",
+        type=sigma_shifts_arg,
+        default=list(SIGMA_SHIFTS),
+        metavar="LIST",
+        help="comma-separated α_σ; write --sigma-shifts=-3,-2,-1,0,1,2,3 when the list starts with a minus",
+    )
+    p.add_argument("--day-step", type=positive_int, default=1, help="scan every N-th day (default 1: every day)")
+    _common(p)
+    p.set_defaults(handler=run_year_scan)
+
+    p = commands.add_parser(
+        "run",
+        help="a study group of the model by name",
+        description="Run one of the study groups (MODEL.md §8) and print or write its answer.",
+    )
+    p.add_argument("group", choices=GROUP_NAMES, metavar="GROUP", help=f"one of: {', '.join(GROUP_NAMES)}")
+    p.add_argument("--out", metavar="DIR", help="write <group>.json and its CSV tables into DIR")
+    p.add_argument("--runs", type=positive_int, help="Monte Carlo runs per daily case (default 10000)")
+    p.add_argument("--step-min", type=positive_int, help="start-time step of the yearly scans [min] (default 15)")
+    p.add_argument("--day-step", type=positive_int, default=1, help="yearly scans: every N-th day (default 1)")
+    p.add_argument("--processes", type=positive_int, default=1, help="worker processes (default 1)")
+    p.add_argument("--request", metavar="REQUEST.json", help="base request: site, aircraft, mission, seed")
+    _common(p)
+    p.set_defaults(handler=run_group_command)
