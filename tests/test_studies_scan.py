@@ -8,7 +8,7 @@ import pytest
 from simcore import clearsky
 from simcore.montecarlo import setup_for, simulate_runs
 from simcore.request import MissionRequest, hours_to_hhmm
-from simcore.studies.clear_sky_scan import fly_clear_sky, profile_blocks, sky_table
+from simcore.studies.clear_sky_scan import BLOCK_COLUMNS, fly_clear_sky, profile_blocks, sky_table
 from simcore.studies.year_scan import scan_request
 
 DEFAULT = scan_request(MissionRequest())
@@ -85,10 +85,11 @@ def test_profile_blocks_repeat_with_the_stated_period():
     for k in (0, blocks.first_periodic - 1, blocks.first_periodic + 3 * blocks.period + 7):
         window = setup.profile.window(k * n_sub, (k + 1) * n_sub)
         b = k if k < blocks.first_periodic else blocks.first_periodic + (k - blocks.first_periodic) % blocks.period
-        assert blocks.values[b, 5] == pytest.approx(window["airspeed_ms"].mean(), rel=1e-12)
-        assert blocks.values[b, 6] == pytest.approx(window["prop_power_w"].mean(), rel=1e-12)
+        row = dict(zip(BLOCK_COLUMNS, blocks.values[b], strict=True))
+        assert row["airspeed_ms"] == pytest.approx(window["airspeed_ms"].mean(), rel=1e-12)
+        assert row["prop_power_w"] == pytest.approx(window["prop_power_w"].mean(), rel=1e-12)
         cos_tilt = np.cos(window["phi_rad"]) * np.cos(window["theta_rad"])
-        assert blocks.values[b, 2] == pytest.approx(cos_tilt.mean(), rel=1e-12)
+        assert row["normal_up"] == pytest.approx(cos_tilt.mean(), rel=1e-12)
 
 
 def test_wing_normal_coefficients_reproduce_the_incidence_cosine():

@@ -44,13 +44,17 @@ from simcore.mission import MissionSetup, mission_clock
 
 #: Step of the absolute-time table of the sun, the clear sky and the air temperature [s].
 TABLE_STEP_S = 60.0
-#: Columns of the absolute-time table: sun direction (north, east, up), clear-sky DNI and DHI
-#: [W m-2], ground air temperature [°C].
-_SUN_N, _SUN_E, _SUN_U, _DNI, _DHI, _T_GROUND = range(6)
+#: Columns of the absolute-time table: the sun's direction (north, east, up components of the
+#: unit vector), clear-sky DNI and DHI [W m-2], ground air temperature [°C].
+SKY_COLUMNS = ("sun_north", "sun_east", "sun_up", "dni_wm2", "dhi_wm2", "ground_air_c")
 #: Columns of the mission-time table (block means over an energy step): the wing normal's
 #: coefficients of the sun's (north, east, up) components in cos λ_i, cos and sin of the latitude
 #: change, airspeed [m s-1], propulsion power [W], height above ground [m].
-_NORMAL_N, _NORMAL_E, _NORMAL_U, _COS_DLAT, _SIN_DLAT, _AIRSPEED, _PROP, _HEIGHT = range(8)
+BLOCK_COLUMNS = (
+    "normal_north", "normal_east", "normal_up", "cos_dlat", "sin_dlat", "airspeed_ms", "prop_power_w", "height_agl_m"
+)  # fmt: skip
+_SUN_N, _SUN_E, _SUN_U, _DNI, _DHI, _T_GROUND = range(len(SKY_COLUMNS))
+_NORMAL_N, _NORMAL_E, _NORMAL_U, _COS_DLAT, _SIN_DLAT, _AIRSPEED, _PROP, _HEIGHT = range(len(BLOCK_COLUMNS))
 
 
 @dataclass(frozen=True)
@@ -173,33 +177,37 @@ def _fly(
             i = min(int(x), n_points - 2)
             w = x - i
             row, nxt = sky[day_index[p], i], sky[day_index[p], i + 1]
-            sun_n = row[0] + w * (nxt[0] - row[0])
-            sun_e = row[1] + w * (nxt[1] - row[1])
-            sun_u = row[2] + w * (nxt[2] - row[2])
-            dni = row[3] + w * (nxt[3] - row[3])
-            dhi = row[4] + w * (nxt[4] - row[4])
-            t_ground = row[5] + w * (nxt[5] - row[5])
+            sun_n = row[_SUN_N] + w * (nxt[_SUN_N] - row[_SUN_N])
+            sun_e = row[_SUN_E] + w * (nxt[_SUN_E] - row[_SUN_E])
+            sun_u = row[_SUN_U] + w * (nxt[_SUN_U] - row[_SUN_U])
+            dni = row[_DNI] + w * (nxt[_DNI] - row[_DNI])
+            dhi = row[_DHI] + w * (nxt[_DHI] - row[_DHI])
+            t_ground = row[_T_GROUND] + w * (nxt[_T_GROUND] - row[_T_GROUND])
             # Mission-time part: the block means of the profile.
             b = k if k < first_periodic else first_periodic + (k - first_periodic) % period
+            block = blocks[b]
             # The latitude reached by flying north turns the local vertical about the east axis (MODEL.md §4.4).
-            up = sun_u * blocks[b, 3] + sun_n * blocks[b, 4]
-            north = sun_n * blocks[b, 3] - sun_u * blocks[b, 4]
+            up = sun_u * block[_COS_DLAT] + sun_n * block[_SIN_DLAT]
+            north = sun_n * block[_COS_DLAT] - sun_u * block[_SIN_DLAT]
             f_dni = 0.0
             f_dhi = 0.0
             if up > 0.0:
                 # Wing projection and Briegleb albedo (MODEL.md §4.1, as clearsky.wing_irradiance_factors).
-                cos_incidence = north * blocks[b, 0] + sun_e * blocks[b, 1] + up * blocks[b, 2]
-                sin2_half = 0.5 * (1.0 - blocks[b, 2])
+                cos_incidence = north * block[_NORMAL_N] + sun_e * block[_NORMAL_E] + up * block[_NORMAL_U]
+                sin2_half = 0.5 * (1.0 - block[_NORMAL_U])  # sin²(λ_t/2), cos λ_t = cφ cθ
                 albedo = albedo0 * (1.0 + roughness) / (1.0 + 2.0 * roughness * up)
                 f_dni = max(cos_incidence, 0.0) + albedo * up * sin2_half
-                f_dhi = 0.5 * (1.0 + blocks[b, 2]) + albedo * sin2_half
-            t_air = t_ground - lapse * blocks[b, 7]
+                f_dhi = 0.5 * (1.0 + block[_NORMAL_U]) + albedo * sin2_half
+            t_air = t_ground - lapse * block[_HEIGHT]
             for s in range(n_shifts):
                 if not np.isnan(flight_time[p, s]):
                     continue
                 irradiance = f_dni * max(dni + off_b[s], 0.0) + f_dhi * max(dhi + off_d[s], 0.0)
-                p_solar = pv.solar_power_w(irradiance, t_air, blocks[b, 5], area, eta_ref, beta_ref, t_ref, eta_camber)
-                p_net = pv.net_power_w(p_solar, pv.mppt_loss_w(p_solar, mppt_a, mppt_b, mppt_c), blocks[b, 6], p_sub)
+                p_solar = pv.solar_power_w(
+                    irradiance, t_air, block[_AIRSPEED], area, eta_ref, beta_ref, t_ref, eta_camber
+                )
+                p_loss = pv.mppt_loss_w(p_solar, mppt_a, mppt_b, mppt_c)
+                p_net = pv.net_power_w(p_solar, p_loss, block[_PROP], p_sub)
                 it[s], istar[s], integ[s], volt[s], _ = battery.battery_step(
                     it[s], istar[s], integ[s], volt[s], p_net, dt_s,
                     batt[0], batt[1], batt[2], batt[3], batt[4], batt[5],

@@ -10,6 +10,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from simcore.studies.best_start import best_start
 from simcore.studies.groups import GROUP_NAMES, GroupOptions, run_group
 from simcore.studies.report import group_tables, headline
@@ -17,6 +19,8 @@ from simcore.studies.year_scan import SIGMA_SHIFTS, year_scan
 from sortie.commands.requests import EXIT_INVALID, InvalidRequest, load_request
 from sortie.commands.simulate import ProgressBar
 
+#: Days listed in the readable summary of a yearly scan (evenly spread over the scanned days).
+SUMMARY_DAYS = 13
 #: Range of a σ-shift α_σ (the request's ``irradiance.sigma_shift``).
 SIGMA_SHIFT_RANGE = (-5.0, 5.0)
 
@@ -101,9 +105,10 @@ def _year_summary(answer: dict[str, Any]) -> str:
         "",
         "  date    best start   max flight [min]",
     ]
-    for day in answer["days"]:
-        if day["max_flight_time_min"] is not None and day["date"].endswith(("-01", "-15")):
-            lines.append(f"  {day['date']}   {day['best_start_lst']}       {day['max_flight_time_min']:8.2f}")
+    days = [d for d in answer["days"] if d["max_flight_time_min"] is not None]
+    shown = sorted({round(i) for i in np.linspace(0, len(days) - 1, min(len(days), SUMMARY_DAYS))}) if days else []
+    for day in (days[i] for i in shown):
+        lines.append(f"  {day['date']}   {day['best_start_lst']}       {day['max_flight_time_min']:8.2f}")
     return "\n".join(lines)
 
 
