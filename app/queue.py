@@ -35,7 +35,22 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from sqlalchemy import Connection, Engine, Row, and_, case, delete, func, insert, or_, select, text, update
+from sqlalchemy import (
+    Connection,
+    Engine,
+    Row,
+    and_,
+    bindparam,
+    case,
+    delete,
+    func,
+    insert,
+    or_,
+    select,
+    text,
+    true,
+    update,
+)
 from sqlalchemy.exc import IntegrityError
 
 from app.db import write_transaction
@@ -206,29 +221,6 @@ class MissionQueue:
             )
             return mission_id, True
 
-    def _view_query(self) -> Any:
-        runs_done = (
-            select(func.coalesce(func.sum(shards.c.runs_done), 0))
-            .where(shards.c.mission_id == missions.c.id)
-            .scalar_subquery()
-        )
-        shards_total = select(func.count()).where(shards.c.mission_id == missions.c.id).scalar_subquery()
-        return select(
-            missions.c.id,
-            missions.c.status,
-            missions.c.label,
-            missions.c.request_hash,
-            missions.c.runs_total,
-            runs_done.label("runs_done"),
-            shards_total.label("shards_total"),
-            missions.c.created_at,
-            missions.c.started_at,
-            missions.c.finished_at,
-            missions.c.error,
-            missions.c.request,
-            *_SUCCESS_COLUMNS,
-        )
-
     @staticmethod
     def _view(row: Row[Any]) -> MissionView:
         values = row._asdict()
@@ -244,14 +236,14 @@ class MissionQueue:
 
     def get(self, mission_id: str) -> MissionView | None:
         with self.engine.connect() as conn:
-            row = conn.execute(self._view_query().where(missions.c.id == mission_id)).first()
+            row = conn.execute(_ONE_MISSION, {"mission_id": mission_id}).first()
         return None if row is None else self._view(row)
 
     def list_missions(
         self, status: Status | None = None, limit: int = 50, cursor: str | None = None
     ) -> tuple[list[MissionView], str | None]:
         """Missions newest first; the second value is the cursor of the next page (``None``: last page)."""
-        query = self._view_query().order_by(missions.c.created_at.desc(), missions.c.id.desc()).limit(limit + 1)
+        query = _MISSIONS.order_by(missions.c.created_at.desc(), missions.c.id.desc()).limit(limit + 1)
         if status is not None:
             query = query.where(missions.c.status == status)
         if cursor is not None:
@@ -549,6 +541,39 @@ _SUCCESS_COLUMNS = (
     missions.c.success_probability,
     missions.c.success_ci95_low,
     missions.c.success_ci95_high,
+)
+
+_VIEW_COLUMNS = (
+    missions.c.id,
+    missions.c.status,
+    missions.c.label,
+    missions.c.request_hash,
+    missions.c.runs_total,
+    missions.c.created_at,
+    missions.c.started_at,
+    missions.c.finished_at,
+    missions.c.error,
+    missions.c.request,
+    *_SUCCESS_COLUMNS,
+)
+
+
+# Built once: on SQLite, building a select (and its cache key) costs more than running it.
+_runs_done = func.coalesce(func.sum(shards.c.runs_done), 0)
+_progress = (  # one pass over one mission's shards; an aggregate without GROUP BY gives a row even for none
+    select(_runs_done.label("runs_done"), func.count().label("shards_total"))
+    .where(shards.c.mission_id == bindparam("mission_id"))
+    .subquery("progress")
+)
+_ONE_MISSION = (
+    select(*_VIEW_COLUMNS, _progress.c.runs_done, _progress.c.shards_total)
+    .select_from(missions.join(_progress, true()))
+    .where(missions.c.id == bindparam("mission_id"))
+)
+_MISSIONS = select(
+    *_VIEW_COLUMNS,
+    select(_runs_done).where(shards.c.mission_id == missions.c.id).scalar_subquery().label("runs_done"),
+    select(func.count()).where(shards.c.mission_id == missions.c.id).scalar_subquery().label("shards_total"),
 )
 
 _CLAIMED = (shards.c.id, shards.c.mission_id, shards.c.number, shards.c.run_start, shards.c.run_stop, shards.c.attempts)

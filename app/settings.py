@@ -45,6 +45,9 @@ class Settings(BaseSettings):
     backoff_base_s: float = Field(2.0, ge=0.0, le=3600.0, description="retry delay after attempt k: base * 2**(k-1)")
     backoff_max_s: float = Field(300.0, ge=0.0, le=86400.0, description="cap of the retry delay")
     poll_interval_s: float = Field(0.5, gt=0.0, le=60.0, description="idle worker's wait between claims")
+    worker_nice: int = Field(
+        10, ge=0, le=19, description="niceness added to worker processes, so the API answers first while they compute"
+    )
     shutdown_grace_s: float = Field(5.0, ge=0.0, le=600.0, description="time a stopping worker may finish its shard")
     worker_stale_s: float = Field(30.0, gt=0.0, le=3600.0, description="/readyz wants a worker heartbeat this recent")
     max_runs_per_request: int = Field(200_000, ge=1, le=1_000_000, description="cap on monte_carlo.runs")

@@ -4,8 +4,12 @@ Prints JSON with
 
 * ``submit_to_result_s`` — POST of the default request (10,000 runs) until its result is
   fetched, with the flight profile already cached and the workers warm;
-* ``status_reads`` — ``GET /api/v1/missions/{id}`` requests per second and latency percentiles
-  from concurrent clients while both workers compute a large mission.
+* ``status_reads`` — ``GET /api/v1/missions/{id}`` requests per second, latency percentiles and
+  the server process's CPU time per request, from concurrent clients while both workers
+  compute a large mission (``runs_done_during``: how far they got meanwhile).
+
+The clients run on the same machine as the server and its workers, and so does anything else
+running there (``load_average_1m_*``): compare runs made one after the other on one machine.
 
 Usage: ``python bench/service.py [--clients 8] [--seconds 5] [--port 0]``.
 """
@@ -46,6 +50,12 @@ def _wait(http: httpx.Client, mission_id: str, timeout_s: float = 600.0, interva
             return status
         time.sleep(interval_s)
     raise TimeoutError(f"mission {mission_id} did not finish in {timeout_s:g} s")
+
+
+def _cpu_s(pid: int) -> float:
+    """CPU time (user + system) process ``pid`` has used, from /proc (Linux)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def _submit(http: httpx.Client, request: dict) -> str:
@@ -98,6 +108,7 @@ def main() -> int:
     parser.add_argument("--port", type=int, default=0, help="port for the server (0: any free port)")
     args = parser.parse_args()
 
+    load_before = round(os.getloadavg()[0], 2)
     port = args.port or _free_port()
     base_url = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory() as tmp:
@@ -141,18 +152,28 @@ def main() -> int:
                 busy_id = _submit(http, {"monte_carlo": {"runs": 200_000, "seed": 4}})
                 time.sleep(0.5)
                 before = http.get(f"{MISSIONS}/{busy_id}").json()
+                server_cpu_s = _cpu_s(server.pid)
                 reads = _status_reads(base_url, busy_id, args.clients, args.seconds)
+                server_cpu_s = _cpu_s(server.pid) - server_cpu_s
                 after = http.get(f"{MISSIONS}/{busy_id}").json()
                 http.delete(f"{MISSIONS}/{busy_id}")
         finally:
             server.send_signal(signal.SIGTERM)
             server.wait(60)
+    reads["server_cpu_ms_per_request"] = round(server_cpu_s * 1000.0 / max(reads["requests"], 1), 3)
     reads["workers_computing"] = after["status"] == "running" and before["status"] == "running"
     reads["runs_done_during"] = after["progress"]["runs_done"] - before["progress"]["runs_done"]
     print(
         json.dumps(
             {
-                "machine": {"cpus": os.cpu_count(), "python": platform.python_version(), "system": platform.system()},
+                "machine": {
+                    "cpus": os.cpu_count(),
+                    "python": platform.python_version(),
+                    "system": platform.system(),
+                    # Other work on the machine competes with the server, its workers and this client.
+                    "load_average_1m_before": load_before,
+                    "load_average_1m_after": round(os.getloadavg()[0], 2),
+                },
                 "server": {"database": "sqlite", "workers": 2, "shard_runs": 2000, "startup_s": round(startup_s, 2)},
                 "warmup_s": round(warmup_s, 3),
                 "default_request": {

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import multiprocessing
+import os
 import signal
 import threading
 import time
@@ -51,8 +52,21 @@ class Interruption:
         return self.requested
 
 
+def lower_priority(settings: Settings) -> None:
+    """Give this process ``SORTIE_WORKER_NICE`` more niceness, before it starts any thread.
+
+    Workers compute for as long as there are shards; the API answers requests that someone waits
+    for. On a host where both compete for the cores (``sortie serve``), the scheduler then serves
+    the API first and the workers take every cycle it leaves. Threads inherit the value from the
+    thread that starts them (on Linux it is per thread), hence before the first one.
+    """
+    if settings.worker_nice:
+        os.nice(settings.worker_nice)
+
+
 def worker_process_main(settings: Settings) -> None:
     """Entry point of a spawned worker process: it stops on SIGTERM/SIGINT or when its parent disappears."""
+    lower_priority(settings)
     configure_logging()
     interruption = Interruption()
     parent = multiprocessing.parent_process()

@@ -1,4 +1,8 @@
-"""Request dependencies: the settings, the queue, and the API-key check for writes."""
+"""Request dependencies: the settings, the queue, and the API-key check for writes.
+
+They are coroutines although they never wait: FastAPI runs a plain function dependency in its
+thread pool, and a thread hand-off per dependency costs more than the dependency itself.
+"""
 
 from __future__ import annotations
 
@@ -14,15 +18,15 @@ from app.settings import Settings
 _bearer = HTTPBearer(auto_error=False, description="one of SORTIE_API_KEYS (only when keys are configured)")
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-def get_queue(request: Request) -> MissionQueue:
+async def get_queue(request: Request) -> MissionQueue:
     return request.app.state.queue
 
 
-def require_api_key(
+async def require_api_key(
     settings: Annotated[Settings, Depends(get_settings)],
     credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
 ) -> None:

@@ -105,12 +105,13 @@ def work(args: argparse.Namespace) -> int:
         return EXIT_CONFIG
 
     from worker.loop import Worker
-    from worker.supervision import Interruption, Supervisor, configure_logging
+    from worker.supervision import Interruption, Supervisor, configure_logging, lower_priority
 
     configure_logging()
     interruption = Interruption()
     if args.concurrency == 1:
         # One worker: this process computes (a kill reaches the computation itself).
+        lower_priority(settings)
         Worker(settings, interrupted=interruption).run()
         return 0
     supervisor = Supervisor(settings, args.concurrency)

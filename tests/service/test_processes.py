@@ -104,6 +104,7 @@ def test_sigterm_releases_the_shard_in_hand(database_url: str, engine: Engine, t
     process = start_sortie(["worker"], settings, tmp_path / "worker.log")
     try:
         shard_id = wait_for(lambda: shard_held_by(engine, process.pid), 60, "the worker to take a shard", 0.01)
+        assert os.getpriority(os.PRIO_PROCESS, process.pid) == settings.worker_nice == 10
         os.kill(process.pid, signal.SIGTERM)
         assert process.wait(30) == 0
     finally:
@@ -221,6 +222,9 @@ def test_worker_supervisor_replaces_a_dead_worker_process(settings: Settings, en
 
     try:
         first = wait_for(lambda: len(pids := worker_pids()) == 2 and pids, 60, "two worker processes")
+        # The computing processes yield to others (the API of `sortie serve`); the supervisor does not compute.
+        assert {os.getpriority(os.PRIO_PROCESS, pid) for pid in first} == {settings.worker_nice}
+        assert os.getpriority(os.PRIO_PROCESS, process.pid) == os.getpriority(os.PRIO_PROCESS, 0)
         victim = min(first)
         os.kill(victim, signal.SIGKILL)
         replaced = wait_for(lambda: len(pids := worker_pids() - first) == 1 and pids, 60, "a replacement worker")

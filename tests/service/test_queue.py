@@ -12,10 +12,11 @@ import threading
 import uuid
 from collections import Counter
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import pytest
-from sqlalchemy import Engine, func, insert, select, update
+from sqlalchemy import Engine, event, func, insert, select, update
 from sqlalchemy.exc import IntegrityError
 
 from app.models import Status, missions, samples, shards
@@ -341,3 +342,26 @@ def test_complete_rejects_samples_of_other_runs(queue: MissionQueue) -> None:
     first, second = queue.claim("w1", limit=2)
     with pytest.raises(ValueError, match="not the lease"):
         queue.complete(first, compute(second), compute_s=0.1)
+
+
+def test_status_and_list_are_one_statement_each(engine: Engine, queue: MissionQueue) -> None:
+    # Clients poll these: one SELECT for a mission however many shards it has, and one for a
+    # page however many missions it holds (no statement per mission or per shard).
+    ids = [queue.submit(small_request(runs=40, seed=seed)).mission.id for seed in range(3)]  # 10 shards each
+    statements: list[str] = []
+
+    def record(_conn: Any, _cursor: Any, statement: str, *_: Any) -> None:
+        if statement.lstrip().upper().startswith("SELECT"):
+            statements.append(statement)
+
+    event.listen(engine, "before_cursor_execute", record)
+    try:
+        view = queue.get(ids[0])
+        assert len(statements) == 1
+        page, _ = queue.list_missions(limit=50)
+        assert len(statements) == 2
+    finally:
+        event.remove(engine, "before_cursor_execute", record)
+    assert (view.runs_done, view.shards_total, view.runs_total) == (0, 10, 40)
+    assert sorted(v.id for v in page) == sorted(ids)
+    assert {v.shards_total for v in page} == {10}

@@ -6,6 +6,7 @@ from collections.abc import Iterator
 from typing import Annotated, Any
 
 from fastapi import APIRouter, HTTPException, Query, Response, status
+from fastapi.concurrency import run_in_threadpool
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import StreamingResponse
 
@@ -99,9 +100,14 @@ def list_missions(
 
 
 @router.get("/{mission_id}", response_model=MissionStatus, responses=_NOT_FOUND)
-def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
-    """Status, progress (runs done of total), timestamps and error of a mission."""
-    return MissionStatus.of(_found(queue, mission_id))
+async def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
+    """Status, progress (runs done of total), timestamps, error, request and success summary of a mission."""
+    # The most frequent request (clients poll it): the database read is the only step that
+    # leaves the event loop; checking the response model stays on it.
+    view = await run_in_threadpool(queue.get, mission_id)
+    if view is None:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no mission {mission_id!r}")
+    return MissionStatus.of(view)
 
 
 @router.get("/{mission_id}/result", response_model=MissionResult, responses={**_NOT_FOUND, **_NOT_FINISHED})
