@@ -16,7 +16,8 @@ $(STAMP): pyproject.toml | $(PY)
 install: $(STAMP)
 
 run: install
-	$(VENV)/bin/sortie simulate
+	$(VENV)/bin/sortie db upgrade
+	$(VENV)/bin/sortie serve --submit-default-if-empty
 
 test: install
 	$(PY) -m pytest -n 2 --dist loadgroup
