@@ -45,6 +45,12 @@ class Settings(BaseSettings):
     backoff_base_s: float = Field(2.0, ge=0.0, le=3600.0, description="retry delay after attempt k: base * 2**(k-1)")
     backoff_max_s: float = Field(300.0, ge=0.0, le=86400.0, description="cap of the retry delay")
     poll_interval_s: float = Field(0.5, gt=0.0, le=60.0, description="idle worker's wait between claims")
+    db_retry_max_s: float = Field(
+        30.0,
+        gt=0.0,
+        le=3600.0,
+        description="longest wait of a worker between attempts to reach a database that is down",
+    )
     worker_nice: int = Field(
         10, ge=0, le=19, description="niceness added to worker processes, so the API answers first while they compute"
     )

@@ -5,6 +5,12 @@ engine polls :meth:`ShardRun.should_stop` between chunks; it answers yes when th
 lost (the mission was cancelled, or the lease expired and the shard went to another worker) or
 when the worker is stopping and its grace period is over, in which case the shard is released
 for another worker rather than counted as a failed attempt.
+
+A database outage (server restarting, connections cut, a lock wait timing out) does not end
+the worker: every database step of the loop is retried after ``poll_interval_s · 2**(k-1)``
+seconds, at most ``db_retry_max_s``, until it succeeds or the worker is asked to stop. A shard
+computed during an outage is stored once the database answers again, unless its lease has
+meanwhile passed to another worker (the write then changes nothing, as for any stale lease).
 """
 
 from __future__ import annotations
@@ -16,6 +22,9 @@ import threading
 import time
 import uuid
 from collections.abc import Callable
+from typing import TypeVar
+
+from sqlalchemy.exc import DBAPIError, InterfaceError, OperationalError, SQLAlchemyError
 
 from app.db import create_db_engine, upgrade
 from app.queue import Completion, MissionQueue, ShardLease
@@ -24,9 +33,25 @@ from simcore import montecarlo
 
 log = logging.getLogger(__name__)
 
+T = TypeVar("T")
+
 
 def new_worker_id() -> str:
     return f"{socket.gethostname()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+
+
+def is_transient(err: SQLAlchemyError) -> bool:
+    """A database error worth waiting out: unreachable server, cut connection, lock timeout, deadlock."""
+    return isinstance(err, OperationalError | InterfaceError) or (
+        isinstance(err, DBAPIError) and err.connection_invalidated
+    )
+
+
+def describe(err: SQLAlchemyError) -> str:
+    """The driver's message, first line only (without the statement and its parameters)."""
+    cause = err.orig if isinstance(err, DBAPIError) and err.orig is not None else err
+    lines = str(cause).strip().splitlines()
+    return f"{type(cause).__name__}: {lines[0] if lines else ''}"
 
 
 class ShardRun:
@@ -78,16 +103,16 @@ class Worker:
 
     def run(self) -> None:
         """Work until asked to stop; the shard in hand is finished within the grace period or released."""
-        if self.settings.migrate_on_start:
-            upgrade(self.queue.engine)
-        self.queue.worker_heartbeat(self.worker_id)
+        if self.retrying("start", self._start) is None:
+            return
         heartbeat = threading.Thread(target=self._heartbeat_loop, name="heartbeat", daemon=True)
         heartbeat.start()
         log.info("worker %s started", self.worker_id)
         try:
             while not self.stopping():
-                self.queue.reap_expired()
-                leases = self.queue.claim(self.worker_id, limit=1)
+                leases = self.retrying("claim", self._claim)
+                if leases is None:
+                    break
                 if not leases:
                     self._stop.wait(self.settings.poll_interval_s)
                     continue
@@ -96,9 +121,67 @@ class Worker:
         finally:
             self._finished.set()
             heartbeat.join()
-            self.queue.worker_stopped(self.worker_id)
+            try:
+                self.queue.worker_stopped(self.worker_id)
+            except SQLAlchemyError as err:
+                # Not waited for: a row left behind is dropped by the next registration after a day.
+                log.warning("could not unregister worker %s: %s", self.worker_id, describe(err))
             self.queue.engine.dispose()
             log.info("worker %s stopped", self.worker_id)
+
+    def _start(self) -> bool:
+        if self.settings.migrate_on_start:
+            upgrade(self.queue.engine)
+        self.queue.worker_heartbeat(self.worker_id)
+        return True
+
+    def _claim(self) -> list[ShardLease]:
+        self.queue.reap_expired()
+        return self.queue.claim(self.worker_id, limit=1)
+
+    def outage_delay_s(self, failures: int) -> float:
+        """Wait after the ``failures``-th consecutive failed attempt to reach the database."""
+        return min(self.settings.db_retry_max_s, self.settings.poll_interval_s * 2.0 ** (failures - 1))
+
+    def retrying(self, step: str, call: Callable[[], T]) -> T | None:
+        """``call()``, waiting out database outages; ``None`` when asked to stop before it succeeded.
+
+        Errors that are not transient (a constraint, a missing table) are raised at once.
+        """
+        failures = 0
+        while True:
+            try:
+                result = call()
+            except SQLAlchemyError as err:
+                if not is_transient(err):
+                    raise
+                failures += 1
+                delay_s = self.outage_delay_s(failures)
+                log.warning(
+                    "database unavailable (%s, attempt %d): %s; retrying in %.1f s",
+                    step,
+                    failures,
+                    describe(err),
+                    delay_s,
+                )
+                if self._wait(delay_s):
+                    log.info("stopping during a database outage (%s not done)", step)
+                    return None
+                continue
+            if failures:
+                log.info("database reachable again: %s done after %d failed attempts", step, failures)
+            return result
+
+    def _wait(self, seconds: float) -> bool:
+        """Sleep ``seconds`` unless asked to stop meanwhile (then ``True``)."""
+        deadline = time.monotonic() + seconds
+        while not self.stopping():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return False
+            # In short slices: a signal only sets a flag, it does not wake the event.
+            self._stop.wait(min(remaining, 0.2))
+        return True
 
     def process(self, lease: ShardLease) -> Completion | None:
         """Compute one leased shard and record the outcome (``None``: given back or lost)."""
@@ -113,26 +196,47 @@ class Worker:
             if run.lost:
                 log.info("stopped shard %s of mission %s: its lease is gone", lease.number, lease.mission_id)
             else:
-                self.queue.release(lease)
-                log.info("released shard %s of mission %s on shutdown", lease.number, lease.mission_id)
+                self._release(lease)
             return None
         except Exception as err:
             log.exception("shard %s of mission %s failed", lease.number, lease.mission_id)
-            return self.queue.fail(lease, f"{type(err).__name__}: {err}")
+            error = f"{type(err).__name__}: {err}"
+            return self.retrying("record a failed shard", lambda: self.queue.fail(lease, error))
         finally:
             self._current = None
-        outcome = self.queue.complete(lease, samples, compute_s=time.perf_counter() - started)
+        compute_s = time.perf_counter() - started
+        outcome = self.retrying("store a shard", lambda: self.queue.complete(lease, samples, compute_s=compute_s))
         if outcome is Completion.MISSION_DONE:
             log.info("mission %s succeeded", lease.mission_id)
         return outcome
 
+    def _release(self, lease: ShardLease) -> None:
+        try:
+            self.queue.release(lease)
+        except SQLAlchemyError as err:
+            # Stopping: not waited for. The lease expires and the shard is re-queued as a failed attempt.
+            log.warning("could not release shard %s of mission %s: %s", lease.number, lease.mission_id, describe(err))
+            return
+        log.info("released shard %s of mission %s on shutdown", lease.number, lease.mission_id)
+
     def _heartbeat_loop(self) -> None:
+        failing = False
         while not self._finished.wait(self.settings.heartbeat_s):
             try:
                 self.queue.worker_heartbeat(self.worker_id)
                 run = self._current
                 if run is not None and not self.queue.heartbeat(run.lease, run.runs_done):
                     run.lost = True
+            except SQLAlchemyError as err:
+                # The lease is simply not renewed this time; said once per outage, not every period.
+                if not failing:
+                    log.warning("heartbeat failed: %s", describe(err))
+                failing = True
+                continue
             except Exception:
-                # A database hiccup must not end the thread: the lease is simply not renewed this time.
+                # Anything else must not end the thread either.
                 log.exception("heartbeat failed")
+                continue
+            if failing:
+                log.info("heartbeat renewed again")
+            failing = False
