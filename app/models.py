@@ -1,7 +1,10 @@
-"""Storage schema: missions, their shards, per-shard samples, results and worker heartbeats.
+"""Storage schema: jobs (missions and studies), their shards, per-shard samples, results and worker heartbeats.
 
-A mission is split into shards of consecutive Monte Carlo runs. Missions and shards share one
-job state machine::
+A job's ``kind`` says what it computes: ``mission`` (a Monte Carlo batch, split into shards of
+consecutive runs) or a study of MODEL.md §8 (``best-start``, ``year-scan``, ``group``, split
+into work units: each shard holds one unit's description and, once done, its result JSON).
+Every kind goes through the same claim, lease, retry and cancellation machinery. Jobs and
+shards share one state machine::
 
     queued ──▶ running ──▶ succeeded
        │          │ ╲────▶ failed
@@ -60,8 +63,21 @@ _LIVE = _sql_list(LIVE)
 _TERMINAL = _sql_list(TERMINAL)
 
 
-#: A mission has a success summary exactly when it succeeded, and then all of it.
-SUCCESS_IFF_SUCCEEDED = "(status = 'succeeded') = (success_probability IS NOT NULL)"
+class JobKind(enum.StrEnum):
+    MISSION = "mission"
+    BEST_START = "best-start"
+    YEAR_SCAN = "year-scan"
+    GROUP = "group"
+
+
+STUDY_KINDS = (JobKind.BEST_START, JobKind.YEAR_SCAN, JobKind.GROUP)
+_KINDS = ", ".join(f"'{k.value}'" for k in JobKind)
+
+
+#: A mission has a success summary exactly when it succeeded, and then all of it; a study never has one.
+SUCCESS_IFF_SUCCEEDED = "(kind = 'mission' AND status = 'succeeded') = (success_probability IS NOT NULL)"
+#: A study's shard holds its work unit; a mission's shard is a plain run range.
+UNIT_IFF_STUDY = "(kind = 'mission') = (unit IS NULL)"
 SUCCESS_COMPLETE = " AND ".join(
     f"(success_probability IS NULL) = ({column} IS NULL)"
     for column in ("success_required_duration_min", "success_ci95_low", "success_ci95_high")
@@ -102,15 +118,19 @@ class Base(DeclarativeBase):
 
 
 class Mission(Base):
-    """One submitted request; its progress is the sum of its shards' ``runs_done``.
+    """One submitted job; its progress is the sum of its shards' ``runs_done``.
 
-    The ``success_*`` columns repeat the merged result's ``success`` block, written in the
-    transaction that stores the result, so listing missions never reads whole results.
+    For a mission ``request`` is the MissionRequest and ``runs_total`` its runs; for a study
+    ``request`` is the study body (kind, group, request, options) and ``runs_total`` its number
+    of work units, each of which counts one when done. The ``success_*`` columns repeat a
+    mission's merged ``success`` block, written in the transaction that stores the result, so
+    listing missions never reads whole results.
     """
 
     __tablename__ = "missions"
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True)
+    kind: Mapped[str] = mapped_column(String(16), server_default=JobKind.MISSION.value)
     request_hash: Mapped[str] = mapped_column(String(80))
     model_version: Mapped[str] = mapped_column(String(80))
     request: Mapped[dict[str, Any]] = mapped_column(JSON)
@@ -128,6 +148,7 @@ class Mission(Base):
 
     __table_args__ = (
         CheckConstraint(f"status IN ({_ALL})", name="status"),
+        CheckConstraint(f"kind IN ({_KINDS})", name="kind"),
         CheckConstraint("runs_total >= 1", name="runs_total"),
         CheckConstraint("status IN ('queued', 'cancelled') OR started_at IS NOT NULL", name="started"),
         CheckConstraint(f"(status IN ({_TERMINAL})) = (finished_at IS NOT NULL)", name="finished"),
@@ -135,6 +156,7 @@ class Mission(Base):
         CheckConstraint(SUCCESS_IFF_SUCCEEDED, name="success_iff_succeeded"),
         CheckConstraint(SUCCESS_COMPLETE, name="success_complete"),
         Index("ix_missions_created", "created_at", "id"),
+        Index("ix_missions_kind_created", "kind", "created_at", "id"),
         Index("ix_missions_status_created", "status", "created_at", "id"),
         Index("ix_missions_request_hash", "request_hash", "status"),
         Index(
@@ -148,12 +170,20 @@ class Mission(Base):
 
 
 class Shard(Base):
-    """Runs ``[run_start, run_stop)`` of a mission: the unit a worker claims under a lease."""
+    """The unit a worker claims under a lease: runs ``[run_start, run_stop)`` of a mission, or one study unit.
+
+    A study's unit ``number`` has ``run_start = number``, ``run_stop = number + 1`` (it counts
+    one run of progress when done); ``unit`` describes it and ``result`` holds its answer,
+    written in the transaction that marks it succeeded.
+    """
 
     __tablename__ = "shards"
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
     mission_id: Mapped[str] = mapped_column(ForeignKey("missions.id", ondelete="CASCADE"))
+    kind: Mapped[str] = mapped_column(String(16), server_default=JobKind.MISSION.value)
+    unit: Mapped[dict[str, Any] | None] = mapped_column(JSON(none_as_null=True))
+    result: Mapped[dict[str, Any] | None] = mapped_column(JSON(none_as_null=True))
     number: Mapped[int] = mapped_column(Integer)
     run_start: Mapped[int] = mapped_column(Integer)
     run_stop: Mapped[int] = mapped_column(Integer)
@@ -172,6 +202,9 @@ class Shard(Base):
 
     __table_args__ = (
         CheckConstraint(f"status IN ({_ALL})", name="status"),
+        CheckConstraint(f"kind IN ({_KINDS})", name="kind"),
+        CheckConstraint(UNIT_IFF_STUDY, name="unit_iff_study"),
+        CheckConstraint("status != 'succeeded' OR kind = 'mission' OR result IS NOT NULL", name="unit_result"),
         CheckConstraint("run_start >= 0 AND run_stop > run_start", name="run_range"),
         CheckConstraint("runs_done >= 0 AND runs_done <= run_stop - run_start", name="runs_done"),
         CheckConstraint("attempts >= 0", name="attempts"),
@@ -201,7 +234,7 @@ class Samples(Base):
 
 
 class Result(Base):
-    """The merged :class:`simcore.result.MissionResult` of a succeeded mission."""
+    """The merged answer of a succeeded job: a :class:`simcore.result.MissionResult`, or a study's result."""
 
     __tablename__ = "results"
 

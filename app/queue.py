@@ -1,4 +1,4 @@
-"""The mission queue: submission with dedupe, shard claims under leases, retries, cancellation.
+"""The job queue: missions and studies, submission with dedupe, shard claims under leases, retries, cancellation.
 
 One interface over two claim strategies:
 
@@ -15,6 +15,11 @@ stale lease is re-queued by :meth:`MissionQueue.reap_expired` as a failed attemp
 A shard's samples are written in the same transaction as its ``succeeded`` state, and the
 transaction that completes the last shard also merges every shard into the stored result and
 copies its success summary onto the mission row (what lists show without reading results).
+
+Studies (MODEL.md §8) are jobs of another ``kind`` in the same tables: their work units are
+shards of one run each, claimed, renewed, retried and cancelled exactly like a mission's; a
+unit's result JSON is written with its ``succeeded`` state, and the transaction completing the
+last unit merges them (:func:`app.studies.merge_units`) into the stored result.
 
 Lock order (PostgreSQL): every write locks the mission row first, then its shards; the claim,
 the only statement that takes shard locks before the mission's, skips locked rows instead of
@@ -54,8 +59,9 @@ from sqlalchemy import (
 from sqlalchemy.exc import IntegrityError
 
 from app.db import write_transaction
-from app.models import LIVE, Status, missions, results, samples, shards, workers
+from app.models import LIVE, JobKind, Status, missions, results, samples, shards, workers
 from app.settings import Settings
+from app.studies import SHARD_DAYS, StudyRequest, compute_unit, merge_units, work_units
 from simcore import MODEL_VERSION
 from simcore.montecarlo import RunSamples, concatenate, summarize
 from simcore.request import MissionRequest
@@ -70,9 +76,10 @@ def utc_now() -> dt.datetime:
 
 @dataclass(frozen=True)
 class MissionView:
-    """What the API shows of a mission."""
+    """What the API shows of a job (a mission, or a study with ``runs_*`` counting work units)."""
 
     id: str
+    kind: JobKind
     status: Status
     label: str | None
     request_hash: str
@@ -83,7 +90,7 @@ class MissionView:
     started_at: dt.datetime | None
     finished_at: dt.datetime | None
     error: str | None
-    request: dict[str, Any]  # the stored MissionRequest JSON
+    request: dict[str, Any]  # the stored MissionRequest JSON (a study's body for a study)
     success: Success | None  # the merged result's success block, once the mission succeeded
 
 
@@ -95,7 +102,11 @@ class Submission:
 
 @dataclass(frozen=True)
 class ShardLease:
-    """A claimed shard: runs ``[run_start, run_stop)`` of ``request``, valid while ``token`` holds."""
+    """A claimed shard: runs ``[run_start, run_stop)`` of ``request``, valid while ``token`` holds.
+
+    A study's shard is work unit ``number`` (``unit``, of ``study``); ``request`` is then the
+    study's base mission.
+    """
 
     shard_id: int
     mission_id: str
@@ -105,6 +116,15 @@ class ShardLease:
     attempt: int
     token: str
     request: MissionRequest
+    kind: JobKind = JobKind.MISSION
+    unit: dict[str, Any] | None = None
+    study: StudyRequest | None = None
+
+    def compute_study_unit(self, should_stop: Callable[[], bool] | None = None) -> dict[str, Any]:
+        """The result of this study shard's work unit."""
+        if self.study is None or self.unit is None:
+            raise ValueError("not a study shard")
+        return compute_unit(self.study, self.unit, should_stop)
 
     @property
     def runs(self) -> int:
@@ -115,6 +135,7 @@ class Completion(enum.Enum):
     LOST = "lost"  # the lease was no longer ours: nothing was written
     SHARD_DONE = "shard_done"
     MISSION_DONE = "mission_done"  # this shard was the last; the result is stored
+    MISSION_FAILED = "mission_failed"  # this shard was a study's last, and merging the units failed
 
 
 class MissionNotFound(LookupError):
@@ -173,6 +194,29 @@ class MissionQueue:
         return Submission(view, created)
 
     def _submit_once(self, request: MissionRequest, request_hash: str) -> tuple[str, bool]:
+        runs = request.monte_carlo.runs
+        return self._enqueue(
+            request_hash,
+            {"kind": JobKind.MISSION, "request": request.model_dump(mode="json"), "label": request.label},
+            [{"run_start": start, "run_stop": stop} for start, stop in shard_bounds(runs, self.settings.shard_runs)],
+        )
+
+    def submit_study(self, study: StudyRequest, shard_days: int = SHARD_DAYS) -> Submission:
+        """Queue a study cut into work units, or answer it with an identical finished or live one."""
+        request_hash = study.request_hash()
+        units = work_units(study, self.settings.shard_runs, shard_days)
+        job = {"kind": JobKind(study.kind), "request": study.model_dump(mode="json"), "label": study.label()}
+        rows = [{"run_start": n, "run_stop": n + 1, "kind": job["kind"], "unit": u} for n, u in enumerate(units)]
+        try:
+            study_id, created = self._enqueue(request_hash, job, rows)
+        except IntegrityError:
+            study_id, created = self._enqueue(request_hash, job, rows)
+        view = self.get(study_id)
+        assert view is not None
+        return Submission(view, created)
+
+    def _enqueue(self, request_hash: str, job: dict[str, Any], parts: list[dict[str, Any]]) -> tuple[str, bool]:
+        """Insert job ``job`` with one shard per ``parts`` row (run range, kind, unit) unless one answers it."""
         now = self.clock()
         with write_transaction(self.engine) as conn:
             existing = conn.execute(
@@ -190,33 +234,32 @@ class MissionQueue:
             if existing is not None:
                 return existing, False
             mission_id = uuid.uuid4().hex
-            runs = request.monte_carlo.runs
             conn.execute(
                 insert(missions).values(
                     id=mission_id,
                     request_hash=request_hash,
                     model_version=MODEL_VERSION,
-                    request=request.model_dump(mode="json"),
-                    label=request.label,
                     status=Status.QUEUED,
-                    runs_total=runs,
+                    runs_total=sum(part["run_stop"] - part["run_start"] for part in parts),
                     created_at=now,
+                    **job,
                 )
             )
             conn.execute(
                 insert(shards),
                 [
                     {
+                        "kind": JobKind.MISSION,
+                        "unit": None,
+                        **part,
                         "mission_id": mission_id,
                         "number": number,
-                        "run_start": start,
-                        "run_stop": stop,
                         "status": Status.QUEUED,
                         "attempts": 0,
                         "available_at": now,
                         "runs_done": 0,
                     }
-                    for number, (start, stop) in enumerate(shard_bounds(runs, self.settings.shard_runs))
+                    for number, part in enumerate(parts)
                 ],
             )
             return mission_id, True
@@ -225,6 +268,7 @@ class MissionQueue:
     def _view(row: Row[Any]) -> MissionView:
         values = row._asdict()
         values["status"] = Status(values["status"])
+        values["kind"] = JobKind(values["kind"])
         values["runs_done"] = int(values["runs_done"])
         required, probability, low, high = (values.pop(column.name) for column in _SUCCESS_COLUMNS)
         values["success"] = (
@@ -240,10 +284,18 @@ class MissionQueue:
         return None if row is None else self._view(row)
 
     def list_missions(
-        self, status: Status | None = None, limit: int = 50, cursor: str | None = None
+        self,
+        status: Status | None = None,
+        limit: int = 50,
+        cursor: str | None = None,
+        kinds: Sequence[JobKind] = (JobKind.MISSION,),
     ) -> tuple[list[MissionView], str | None]:
-        """Missions newest first; the second value is the cursor of the next page (``None``: last page)."""
-        query = _MISSIONS.order_by(missions.c.created_at.desc(), missions.c.id.desc()).limit(limit + 1)
+        """Jobs of ``kinds`` newest first; the second value is the cursor of the next page (``None``: last page)."""
+        query = (
+            _MISSIONS.where(missions.c.kind.in_(list(kinds)))
+            .order_by(missions.c.created_at.desc(), missions.c.id.desc())
+            .limit(limit + 1)
+        )
         if status is not None:
             query = query.where(missions.c.status == status)
         if cursor is not None:
@@ -261,9 +313,10 @@ class MissionQueue:
         return views, next_cursor
 
     def has_missions(self) -> bool:
-        """Whether any mission, in any state, is stored."""
+        """Whether any mission (not a study), in any state, is stored."""
         with self.engine.connect() as conn:
-            return conn.execute(select(missions.c.id).limit(1)).first() is not None
+            query = select(missions.c.id).where(missions.c.kind == JobKind.MISSION).limit(1)
+            return conn.execute(query).first() is not None
 
     def result(self, mission_id: str) -> dict[str, Any] | None:
         """The stored MissionResult (JSON) of a succeeded mission."""
@@ -295,8 +348,8 @@ class MissionQueue:
 
     # --- the worker side ---------------------------------------------------------------------
 
-    def claim(self, owner: str, limit: int = 1) -> list[ShardLease]:
-        """Lease up to ``limit`` queued shards whose backoff has passed, oldest first."""
+    def claim(self, owner: str, limit: int = 1, kinds: Sequence[JobKind] = (JobKind.MISSION,)) -> list[ShardLease]:
+        """Lease up to ``limit`` queued shards of jobs of ``kinds`` whose backoff has passed, oldest first."""
         now = self.clock()
         token = uuid.uuid4().hex
         values = {
@@ -310,7 +363,7 @@ class MissionQueue:
             "runs_done": 0,
         }
         with write_transaction(self.engine) as conn:
-            rows = self._claim_rows(conn, now, limit, values)
+            rows = self._claim_rows(conn, now, limit, values, list(kinds))
             if not rows:
                 return []
             mission_ids = sorted({row.mission_id for row in rows})
@@ -323,10 +376,14 @@ class MissionQueue:
             conn.execute(
                 update(missions).where(missions.c.id.in_(queued)).values(status=Status.RUNNING, started_at=now)
             )
-            requests = dict(
-                conn.execute(select(missions.c.id, missions.c.request).where(missions.c.id.in_(mission_ids))).all()
-            )
-        parsed = {mission_id: MissionRequest.model_validate(data) for mission_id, data in requests.items()}
+            jobs = conn.execute(
+                select(missions.c.id, missions.c.kind, missions.c.request).where(missions.c.id.in_(mission_ids))
+            ).all()
+        studies = {job_id: StudyRequest.model_validate(data) for job_id, kind, data in jobs if kind != JobKind.MISSION}
+        parsed = {
+            job_id: studies[job_id].request if job_id in studies else MissionRequest.model_validate(data)
+            for job_id, _, data in jobs
+        }
         return [
             ShardLease(
                 shard_id=row.id,
@@ -337,6 +394,9 @@ class MissionQueue:
                 attempt=row.attempts,
                 token=token,
                 request=parsed[row.mission_id],
+                kind=JobKind(row.kind),
+                unit=row.unit,
+                study=studies.get(row.mission_id),
             )
             for row in sorted(rows, key=lambda r: r.id)
         ]
@@ -367,6 +427,8 @@ class MissionQueue:
 
     def complete(self, lease: ShardLease, result: RunSamples, compute_s: float) -> Completion:
         """Store a shard's samples and mark it succeeded; the last shard also stores the merged result."""
+        if lease.kind is not JobKind.MISSION:
+            raise ValueError("a study's unit is stored with complete_unit")
         if result.start != lease.run_start or len(result.flight_time_min) != lease.runs:
             raise ValueError(f"samples cover runs from {result.start} ({len(result.flight_time_min)}), not the lease's")
         now = self.clock()
@@ -409,6 +471,44 @@ class MissionQueue:
                 success_ci95_low=success.ci95[0],
                 success_ci95_high=success.ci95[1],
             )
+            return Completion.MISSION_DONE
+
+    def complete_unit(self, lease: ShardLease, result: dict[str, Any], compute_s: float) -> Completion:
+        """Store a study unit's result and mark it succeeded; the last unit also stores the merged answer.
+
+        A merge that fails (units that do not fit together) fails the study with the error stored.
+        """
+        if lease.study is None:
+            raise ValueError("a mission's shard is stored with complete")
+        now = self.clock()
+        with write_transaction(self.engine) as conn:
+            _lock_mission(conn, lease.mission_id)
+            done = conn.execute(
+                _leased(lease).values(
+                    status=Status.SUCCEEDED,
+                    runs_done=lease.runs,
+                    result=result,
+                    compute_s=compute_s,
+                    finished_at=now,
+                    **_NO_LEASE,
+                )
+            ).rowcount
+            if done != 1:
+                return Completion.LOST
+            parts = conn.execute(
+                select(shards.c.status, shards.c.result)
+                .where(shards.c.mission_id == lease.mission_id)
+                .order_by(shards.c.number)
+            ).all()
+            if any(status != Status.SUCCEEDED for status, _ in parts):
+                return Completion.SHARD_DONE
+            try:
+                merged = merge_units(lease.study, [part for _, part in parts])
+            except Exception as err:
+                _finish_mission(conn, lease.mission_id, Status.FAILED, now, error=f"merging the units failed: {err}")
+                return Completion.MISSION_FAILED
+            conn.execute(insert(results).values(mission_id=lease.mission_id, result=merged, created_at=now))
+            _finish_mission(conn, lease.mission_id, Status.SUCCEEDED, now)
             return Completion.MISSION_DONE
 
     def _merge(self, conn: Connection, lease: ShardLease, now: dt.datetime) -> MissionResult:
@@ -514,10 +614,12 @@ class MissionQueue:
             conn.execute(text("SELECT 1"))
 
 
-def _claim_postgresql(conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any]) -> Sequence[Row[Any]]:
+def _claim_postgresql(
+    conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any], kinds: list[JobKind]
+) -> Sequence[Row[Any]]:
     picked = (
         select(shards.c.id)
-        .where(shards.c.status == Status.QUEUED, shards.c.available_at <= now)
+        .where(shards.c.status == Status.QUEUED, shards.c.available_at <= now, shards.c.kind.in_(kinds))
         .order_by(shards.c.available_at, shards.c.id)
         .limit(limit)
         .with_for_update(skip_locked=True)
@@ -526,10 +628,12 @@ def _claim_postgresql(conn: Connection, now: dt.datetime, limit: int, values: di
     return conn.execute(update(shards).where(shards.c.id == picked.c.id).values(**values).returning(*_CLAIMED)).all()
 
 
-def _claim_sqlite(conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any]) -> Sequence[Row[Any]]:
+def _claim_sqlite(
+    conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any], kinds: list[JobKind]
+) -> Sequence[Row[Any]]:
     picked = (
         select(shards.c.id)
-        .where(shards.c.status == Status.QUEUED, shards.c.available_at <= now)
+        .where(shards.c.status == Status.QUEUED, shards.c.available_at <= now, shards.c.kind.in_(kinds))
         .order_by(shards.c.available_at, shards.c.id)
         .limit(limit)
     )
@@ -545,6 +649,7 @@ _SUCCESS_COLUMNS = (
 
 _VIEW_COLUMNS = (
     missions.c.id,
+    missions.c.kind,
     missions.c.status,
     missions.c.label,
     missions.c.request_hash,
@@ -576,7 +681,16 @@ _MISSIONS = select(
     select(func.count()).where(shards.c.mission_id == missions.c.id).scalar_subquery().label("shards_total"),
 )
 
-_CLAIMED = (shards.c.id, shards.c.mission_id, shards.c.number, shards.c.run_start, shards.c.run_stop, shards.c.attempts)
+_CLAIMED = (
+    shards.c.id,
+    shards.c.mission_id,
+    shards.c.number,
+    shards.c.run_start,
+    shards.c.run_stop,
+    shards.c.attempts,
+    shards.c.kind,
+    shards.c.unit,
+)
 
 
 def _leased(lease: ShardLease) -> Any:

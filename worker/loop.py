@@ -1,4 +1,7 @@
-"""The worker loop: claim a shard, compute it with the Monte Carlo engine, store it, repeat.
+"""The worker loop: claim a shard, compute it, store it, repeat.
+
+A mission's shard is computed by the Monte Carlo engine; a study's shard is one work unit of
+:mod:`app.studies`, stored with its result JSON.
 
 While a shard is computed, a heartbeat thread renews its lease and publishes progress. The
 engine polls :meth:`ShardRun.should_stop` between chunks; it answers yes when the lease was
@@ -27,6 +30,7 @@ from typing import TypeVar
 from sqlalchemy.exc import DBAPIError, InterfaceError, OperationalError, SQLAlchemyError
 
 from app.db import create_db_engine, upgrade
+from app.models import JobKind
 from app.queue import Completion, MissionQueue, ShardLease
 from app.settings import Settings
 from simcore import montecarlo
@@ -137,7 +141,7 @@ class Worker:
 
     def _claim(self) -> list[ShardLease]:
         self.queue.reap_expired()
-        return self.queue.claim(self.worker_id, limit=1)
+        return self.queue.claim(self.worker_id, limit=1, kinds=tuple(JobKind))
 
     def outage_delay_s(self, failures: int) -> float:
         """Wait after the ``failures``-th consecutive failed attempt to reach the database."""
@@ -189,9 +193,12 @@ class Worker:
         self._current = run
         started = time.perf_counter()
         try:
-            samples = montecarlo.simulate_runs(
-                lease.request, lease.run_start, lease.run_stop, progress=run.progress, should_stop=run.should_stop
-            )
+            if lease.kind is JobKind.MISSION:
+                samples = montecarlo.simulate_runs(
+                    lease.request, lease.run_start, lease.run_stop, progress=run.progress, should_stop=run.should_stop
+                )
+            else:
+                answer = lease.compute_study_unit(should_stop=run.should_stop)
         except montecarlo.Cancelled:
             if run.lost:
                 log.info("stopped shard %s of mission %s: its lease is gone", lease.number, lease.mission_id)
@@ -205,9 +212,14 @@ class Worker:
         finally:
             self._current = None
         compute_s = time.perf_counter() - started
-        outcome = self.retrying("store a shard", lambda: self.queue.complete(lease, samples, compute_s=compute_s))
+        if lease.kind is JobKind.MISSION:
+            outcome = self.retrying("store a shard", lambda: self.queue.complete(lease, samples, compute_s=compute_s))
+        else:
+            outcome = self.retrying("store a unit", lambda: self.queue.complete_unit(lease, answer, compute_s))
         if outcome is Completion.MISSION_DONE:
-            log.info("mission %s succeeded", lease.mission_id)
+            log.info("%s %s succeeded", lease.kind.value, lease.mission_id)
+        elif outcome is Completion.MISSION_FAILED:
+            log.warning("%s %s failed: its units could not be merged", lease.kind.value, lease.mission_id)
         return outcome
 
     def _release(self, lease: ShardLease) -> None:

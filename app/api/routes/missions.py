@@ -13,7 +13,7 @@ from fastapi.responses import StreamingResponse
 from app.admission import Refused, admit
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
 from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
-from app.models import Status
+from app.models import JobKind, Status
 from app.queue import InvalidCursor, MissionNotFound, MissionQueue, MissionView
 from simcore.montecarlo import RunSamples
 from simcore.request import MissionRequest
@@ -34,7 +34,7 @@ def _invalid(loc: tuple[str, ...], message: str, value: Any, kind: str = "value_
 
 def _found(queue: MissionQueue, mission_id: str) -> MissionView:
     view = queue.get(mission_id)
-    if view is None:
+    if view is None or view.kind is not JobKind.MISSION:
         raise HTTPException(status.HTTP_404_NOT_FOUND, f"no mission {mission_id!r}")
     return view
 
@@ -105,7 +105,7 @@ async def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
     # The most frequent request (clients poll it): the database read is the only step that
     # leaves the event loop; checking the response model stays on it.
     view = await run_in_threadpool(queue.get, mission_id)
-    if view is None:
+    if view is None or view.kind is not JobKind.MISSION:
         raise HTTPException(status.HTTP_404_NOT_FOUND, f"no mission {mission_id!r}")
     return MissionStatus.of(view)
 
@@ -159,6 +159,7 @@ def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
 )
 def cancel_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
     """Cancel a queued or running mission; workers stop its shards at their next check."""
+    _found(queue, mission_id)
     try:
         view = queue.cancel(mission_id)
     except MissionNotFound:
