@@ -1,4 +1,4 @@
-"""Response models of the REST API (the request body is :class:`simcore.request.MissionRequest`)."""
+"""Response models of the REST API (bodies: :class:`simcore.request.MissionRequest`, `app.studies.StudyRequest`)."""
 
 from __future__ import annotations
 
@@ -93,3 +93,79 @@ class Readiness(BaseModel):
     status: Literal["ready", "not_ready"]
     checks: dict[str, bool] = Field(description="database, migrations, workers")
     detail: dict[str, str]
+
+
+class StudyLinks(BaseModel):
+    self: str
+    result: str
+    figures: str
+    page: str = Field(description="the dashboard page drawing the study's figures")
+
+
+def study_links(study_id: str) -> StudyLinks:
+    base = f"/api/v1/studies/{study_id}"
+    return StudyLinks(self=base, result=f"{base}/result", figures=f"{base}/figures", page=f"/studies/{study_id}")
+
+
+class StudyAccepted(BaseModel):
+    """Answer to a study submission: the job to follow (possibly an identical earlier one)."""
+
+    id: str
+    status: StatusName
+    links: StudyLinks
+
+
+class StudyProgress(BaseModel):
+    units_done: int = Field(ge=0)
+    units_total: int = Field(ge=1)
+    fraction: float = Field(ge=0.0, le=1.0)
+
+
+class StudyStatus(BaseModel):
+    id: str
+    kind: Literal["best-start", "year-scan", "group"]
+    group: str | None
+    status: StatusName
+    label: str | None
+    request_hash: str
+    progress: StudyProgress = Field(description="work units done of total")
+    created_at: dt.datetime
+    started_at: dt.datetime | None
+    finished_at: dt.datetime | None
+    error: str | None = Field(description="why the study failed")
+    request: dict[str, Any] = Field(description="the study request as stored, every default filled in")
+    links: StudyLinks
+
+    @classmethod
+    def of(cls, view: MissionView) -> StudyStatus:
+        return cls(
+            id=view.id,
+            kind=view.kind.value,
+            group=view.request.get("group"),
+            status=view.status.value,
+            label=view.label,
+            request_hash=view.request_hash,
+            progress=StudyProgress(
+                units_done=view.runs_done, units_total=view.runs_total, fraction=view.runs_done / view.runs_total
+            ),
+            created_at=view.created_at,
+            started_at=view.started_at,
+            finished_at=view.finished_at,
+            error=view.error,
+            request=view.request,
+            links=study_links(view.id),
+        )
+
+
+class StudyPage(BaseModel):
+    items: list[StudyStatus]
+    next_cursor: str | None = Field(description="pass as ?cursor= for the next (older) page; null on the last page")
+
+
+class StudyFigure(BaseModel):
+    id: str
+    figure: dict[str, Any] = Field(description="a Plotly figure: data and layout")
+
+
+class StudyFigures(BaseModel):
+    figures: list[StudyFigure]

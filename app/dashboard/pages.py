@@ -20,8 +20,10 @@ from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.templating import Jinja2Templates
 
 from app.dashboard.form import cloud_presets, location_presets, mission_form
+from app.studies import StudyOptions
 from simcore import MODEL_VERSION
 from simcore.request import MissionRequest
+from simcore.studies import groups
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 TEMPLATES_DIR = PACKAGE_DIR / "templates"
@@ -109,6 +111,29 @@ def compare_page(request: Request, ids: str = Query("", max_length=4000)) -> HTM
     """Survival curves of several missions overlaid, labelled by what differs between them."""
     chosen = [part for part in ids.split(",") if _MISSION_ID.match(part)]
     return _page(request, "compare.html", "compare", mission_ids=list(dict.fromkeys(chosen)))
+
+
+@router.get("/studies", response_class=HTMLResponse)
+def studies_page(request: Request) -> HTMLResponse:
+    """Every study with live progress, and a form to start one from the default case."""
+    options = StudyOptions()
+    return _page(
+        request,
+        "studies.html",
+        "studies",
+        groups=[(name, groups.DESCRIPTIONS[name]) for name in groups.GROUP_NAMES],
+        options=options,
+        default_runs=groups.GroupOptions().runs,
+        defaults=MissionRequest().model_dump(mode="json"),
+    )
+
+
+@router.get("/studies/{study_id}", response_class=HTMLResponse)
+def study_page(request: Request, study_id: str) -> HTMLResponse:
+    """One study: live progress, then its figures."""
+    if not _MISSION_ID.match(study_id):
+        raise HTTPException(status.HTTP_404_NOT_FOUND, "no such study")
+    return _page(request, "study.html", "study", study_id=study_id)
 
 
 @router.get("/static/{name}")

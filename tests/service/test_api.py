@@ -208,6 +208,10 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         "/api/v1/missions/{mission_id}",
         "/api/v1/missions/{mission_id}/result",
         "/api/v1/missions/{mission_id}/samples.csv",
+        "/api/v1/studies",
+        "/api/v1/studies/{study_id}",
+        "/api/v1/studies/{study_id}/result",
+        "/api/v1/studies/{study_id}/figures",
         "/healthz",
         "/readyz",
     }
@@ -217,6 +221,11 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         ("get", "/api/v1/missions/{mission_id}", "200"): "MissionStatus",
         ("delete", "/api/v1/missions/{mission_id}", "200"): "MissionStatus",
         ("get", "/api/v1/missions/{mission_id}/result", "200"): "MissionResult",
+        ("post", "/api/v1/studies", "202"): "StudyAccepted",
+        ("get", "/api/v1/studies", "200"): "StudyPage",
+        ("get", "/api/v1/studies/{study_id}", "200"): "StudyStatus",
+        ("delete", "/api/v1/studies/{study_id}", "200"): "StudyStatus",
+        ("get", "/api/v1/studies/{study_id}/figures", "200"): "StudyFigures",
         ("get", "/readyz", "200"): "Readiness",
         ("get", "/healthz", "200"): "Health",
     }
@@ -226,6 +235,8 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
     assert "text/csv" in paths["/api/v1/missions/{mission_id}/samples.csv"]["get"]["responses"]["200"]["content"]
     request_schema = paths["/api/v1/missions"]["post"]["requestBody"]["content"]["application/json"]["schema"]
     assert request_schema["$ref"].endswith("/MissionRequest")
+    study_schema = paths["/api/v1/studies"]["post"]["requestBody"]["content"]["application/json"]["schema"]
+    assert study_schema["$ref"].endswith("/StudyRequest")
     assert client.get("/docs").status_code == 200
 
 

@@ -1,0 +1,158 @@
+"""``/api/v1/studies``: submit, follow, read, list and cancel studies of MODEL.md §8."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, HTTPException, Query, Response, status
+from fastapi.concurrency import run_in_threadpool
+from fastapi.exceptions import RequestValidationError
+
+from app.admission import Refused, admit
+from app.api.deps import QueueDep, SettingsDep, WriteAccess
+from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
+from app.models import STUDY_KINDS, Status
+from app.queue import InvalidCursor, MissionNotFound, MissionQueue, MissionView
+from app.settings import Settings
+from app.studies import StudyRequest, study_figures
+
+router = APIRouter(prefix="/api/v1/studies", tags=["studies"])
+
+_NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": Problem, "description": "no such study"}}
+_UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "description": "API key missing or wrong"}}
+
+
+def _invalid(loc: tuple[str, ...], message: str, value: Any, kind: str = "value_error") -> RequestValidationError:
+    return RequestValidationError([{"type": kind, "loc": ("body", *loc), "msg": message, "input": value}])
+
+
+def admit_study(study: StudyRequest, settings: Settings) -> None:
+    """Raise the 422 for a schema-valid study this server will not queue, naming the field."""
+    if study.kind == "group" and study.group is None:
+        raise _invalid(("group",), "Field required when kind is 'group'", None, kind="missing")
+    if study.kind != "group" and study.group is not None:
+        raise _invalid(("group",), "Only allowed when kind is 'group'", study.group)
+    runs = study.options.runs
+    if runs is not None and runs > settings.max_runs_per_request:
+        raise _invalid(
+            ("options", "runs"),
+            f"Input should be less than or equal to {settings.max_runs_per_request} on this server",
+            runs,
+            kind="less_than_equal",
+        )
+    try:
+        admit(study.request, settings)
+    except Refused as err:
+        raise _invalid(("request", *err.loc), err.message, err.value, kind=err.kind) from err
+
+
+def _found(queue: MissionQueue, study_id: str) -> MissionView:
+    view = queue.get(study_id)
+    if view is None or view.kind not in STUDY_KINDS:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no study {study_id!r}")
+    return view
+
+
+@router.post(
+    "",
+    status_code=status.HTTP_202_ACCEPTED,
+    response_model=StudyAccepted,
+    dependencies=[WriteAccess],
+    responses={
+        200: {"model": StudyAccepted, "description": "an identical study has already succeeded"},
+        400: {"model": Problem, "description": "the body cannot be decoded"},
+        **_UNAUTHORIZED,
+        413: {"model": Problem, "description": "request body too large"},
+    },
+)
+def submit_study(study: StudyRequest, response: Response, queue: QueueDep, settings: SettingsDep) -> StudyAccepted:
+    """Queue a study cut into work units (202), or answer with an identical live or already computed one."""
+    admit_study(study, settings)
+    view = queue.submit_study(study).mission
+    if view.status is Status.SUCCEEDED:
+        response.status_code = status.HTTP_200_OK
+    links = study_links(view.id)
+    response.headers["Location"] = links.self
+    return StudyAccepted(id=view.id, status=view.status.value, links=links)
+
+
+@router.get("", response_model=StudyPage)
+def list_studies(
+    queue: QueueDep,
+    status_filter: Annotated[StatusName | None, Query(alias="status")] = None,
+    limit: Annotated[int, Query(ge=1, le=500)] = 50,
+    cursor: Annotated[str | None, Query(max_length=200)] = None,
+) -> StudyPage:
+    """Studies, newest first; follow ``next_cursor`` for older ones."""
+    try:
+        views, next_cursor = queue.list_missions(
+            Status(status_filter) if status_filter else None, limit=limit, cursor=cursor, kinds=STUDY_KINDS
+        )
+    except InvalidCursor as err:
+        raise RequestValidationError(
+            [{"type": "value_error", "loc": ("query", "cursor"), "msg": str(err), "input": cursor}]
+        ) from err
+    return StudyPage(items=[StudyStatus.of(v) for v in views], next_cursor=next_cursor)
+
+
+@router.get("/{study_id}", response_model=StudyStatus, responses=_NOT_FOUND)
+async def get_study(study_id: str, queue: QueueDep) -> StudyStatus:
+    """Status, progress (work units done of total), timestamps, error and request of a study."""
+    return StudyStatus.of(await run_in_threadpool(_found, queue, study_id))
+
+
+@router.get(
+    "/{study_id}/result",
+    responses={**_NOT_FOUND, 409: {"model": Problem, "description": "the study has not succeeded (yet)"}},
+)
+def get_study_result(study_id: str, queue: QueueDep) -> dict[str, Any]:
+    """The study's answer (its shape depends on the kind and group); 409 until the study has succeeded."""
+    return _answer(queue, study_id)
+
+
+@router.get(
+    "/{study_id}/figures",
+    response_model=StudyFigures,
+    responses={**_NOT_FOUND, 409: {"model": Problem, "description": "the study has not succeeded (yet)"}},
+)
+def get_study_figures(study_id: str, queue: QueueDep) -> StudyFigures:
+    """The study's figures as Plotly JSON (what the dashboard draws); 409 until the study has succeeded."""
+    return StudyFigures(figures=study_figures(_answer(queue, study_id)))
+
+
+def _answer(queue: MissionQueue, study_id: str) -> dict[str, Any]:
+    view = _found(queue, study_id)
+    if view.status is Status.FAILED:
+        raise HTTPException(status.HTTP_409_CONFLICT, f"the study failed: {view.error}")
+    if view.status is Status.CANCELLED:
+        raise HTTPException(status.HTTP_409_CONFLICT, "the study was cancelled")
+    if view.status is not Status.SUCCEEDED:
+        raise HTTPException(
+            status.HTTP_409_CONFLICT,
+            f"the study is {view.status.value} ({view.runs_done} of {view.runs_total} units done)",
+        )
+    result = queue.result(study_id)
+    assert result is not None
+    return result
+
+
+@router.delete(
+    "/{study_id}",
+    response_model=StudyStatus,
+    dependencies=[WriteAccess],
+    responses={
+        **_NOT_FOUND,
+        **_UNAUTHORIZED,
+        409: {"model": Problem, "description": "the study already succeeded or failed"},
+    },
+)
+def cancel_study(study_id: str, queue: QueueDep) -> StudyStatus:
+    """Cancel a queued or running study; workers drop its units at their next check."""
+    _found(queue, study_id)
+    try:
+        view = queue.cancel(study_id)
+    except MissionNotFound:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no study {study_id!r}") from None
+    if view.status in (Status.SUCCEEDED, Status.FAILED):
+        raise HTTPException(status.HTTP_409_CONFLICT, f"the study already {view.status.value}")
+    return StudyStatus.of(view)
