@@ -43,7 +43,11 @@ def upgrade() -> None:
 
 
 def downgrade() -> None:
-    # Studies have no place in the older schema.
+    # Studies have no place in the older schema. Deleted row by row, child tables first: on
+    # SQLite foreign keys (and so their cascades) are off during a migration.
+    studies = "SELECT id FROM missions WHERE kind != 'mission'"
+    op.execute(f"DELETE FROM results WHERE mission_id IN ({studies})")
+    op.execute("DELETE FROM shards WHERE kind != 'mission'")
     op.execute("DELETE FROM missions WHERE kind != 'mission'")
     with op.batch_alter_table("shards") as batch:
         batch.drop_constraint(op.f("ck_shards_unit_result"), type_="check")

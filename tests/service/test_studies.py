@@ -253,3 +253,25 @@ def test_study_operations_conform_to_the_openapi_document(tmp_path: Path, method
         )
 
     conforms()
+
+
+def test_0003_keeps_missions_and_reverts_without_studies(engine: Engine, settings: Settings) -> None:
+    from app.db import downgrade, upgrade
+    from tests.service.conftest import drain
+
+    queue = MissionQueue(engine, settings)
+    mission = queue.submit(small_request(runs=6)).mission.id
+    drain(settings)
+    before = queue.result(mission)
+    mission_shards = submitted_shards = queue.get(mission).shards_total
+    submitted_shards += queue.submit_study(study(YEAR_SCAN), shard_days=2).mission.shards_total
+    downgrade(engine, "0002")
+    with engine.connect() as conn:
+        # Only the mission and its shards remain; the study and its units are gone.
+        assert conn.execute(select(func.count()).select_from(shards)).scalar_one() == mission_shards
+    assert submitted_shards == mission_shards + 4
+    upgrade(engine)
+    view = queue.get(mission)
+    assert view is not None and view.kind is JobKind.MISSION and view.status is Status.SUCCEEDED
+    assert queue.result(mission) == before
+    assert queue.list_missions(kinds=(JobKind.YEAR_SCAN,))[0] == []
