@@ -18,7 +18,7 @@ import datetime as dt
 import hashlib
 import json
 from collections.abc import Callable, Sequence
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import plotly.graph_objects as go
 from pydantic import BaseModel, ConfigDict, Field
@@ -34,6 +34,8 @@ from simcore.studies.year_scan import SIGMA_SHIFTS, scan_days, summarize_year
 StudyKindName = Literal["best-start", "year-scan", "group"]
 GroupName = Literal[groups.GROUP_NAMES]  # type: ignore[valid-type]
 
+#: Range of an α_σ of the bands (as ``irradiance.sigma_shift`` and ``sortie study year-scan``).
+SIGMA_SHIFT_MIN, SIGMA_SHIFT_MAX = -5.0, 5.0
 #: Days of a yearly scan per work unit (one unit is a few seconds of one core).
 SHARD_DAYS = groups.SHARD_DAYS
 
@@ -44,7 +46,7 @@ class StudyOptions(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     step_min: int = Field(15, ge=1, le=24 * 60, description="start-time step of the scans, minutes")
-    sigma_shifts: list[float] = Field(
+    sigma_shifts: list[Annotated[float, Field(ge=SIGMA_SHIFT_MIN, le=SIGMA_SHIFT_MAX)]] = Field(
         default_factory=lambda: list(SIGMA_SHIFTS),
         min_length=1,
         max_length=15,

@@ -58,6 +58,7 @@ def without_kind(result: dict[str, Any]) -> dict[str, Any]:
         ({"kind": "year-scan", "options": {"day_step": 400}}, ["body", "options", "day_step"]),
         ({"kind": "year-scan", "options": {"sigma_shifts": []}}, ["body", "options", "sigma_shifts"]),
         ({"kind": "year-scan", "options": {"steps": 3}}, ["body", "options", "steps"]),
+        ({"kind": "year-scan", "options": {"sigma_shifts": [0.0, 6.0]}}, ["body", "options", "sigma_shifts", 1]),
         ({"kind": "group", "group": "cloud-type", "options": {"runs": 0}}, ["body", "options", "runs"]),
         ({"kind": "best-start", "request": {"monte_carlo": {"runs": -1}}}, ["body", "request", "monte_carlo", "runs"]),
     ],
