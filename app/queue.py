@@ -44,6 +44,7 @@ from sqlalchemy import (
     Connection,
     Engine,
     Row,
+    Select,
     and_,
     bindparam,
     case,
@@ -614,29 +615,27 @@ class MissionQueue:
             conn.execute(text("SELECT 1"))
 
 
-def _claim_postgresql(
-    conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any], kinds: list[JobKind]
-) -> Sequence[Row[Any]]:
-    picked = (
+def _claimable(now: dt.datetime, limit: int, kinds: list[JobKind]) -> Select[Any]:
+    """The ids of the next ``limit`` queued shards of ``kinds`` that are due, oldest first."""
+    return (
         select(shards.c.id)
         .where(shards.c.status == Status.QUEUED, shards.c.available_at <= now, shards.c.kind.in_(kinds))
         .order_by(shards.c.available_at, shards.c.id)
         .limit(limit)
-        .with_for_update(skip_locked=True)
-        .cte("picked")
     )
+
+
+def _claim_postgresql(
+    conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any], kinds: list[JobKind]
+) -> Sequence[Row[Any]]:
+    picked = _claimable(now, limit, kinds).with_for_update(skip_locked=True).cte("picked")
     return conn.execute(update(shards).where(shards.c.id == picked.c.id).values(**values).returning(*_CLAIMED)).all()
 
 
 def _claim_sqlite(
     conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any], kinds: list[JobKind]
 ) -> Sequence[Row[Any]]:
-    picked = (
-        select(shards.c.id)
-        .where(shards.c.status == Status.QUEUED, shards.c.available_at <= now, shards.c.kind.in_(kinds))
-        .order_by(shards.c.available_at, shards.c.id)
-        .limit(limit)
-    )
+    picked = _claimable(now, limit, kinds)
     return conn.execute(update(shards).where(shards.c.id.in_(picked)).values(**values).returning(*_CLAIMED)).all()
 
 
