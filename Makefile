@@ -29,6 +29,7 @@ bench: install
 	$(PY) bench/engine.py
 	$(PY) bench/profile.py
 	$(PY) bench/service.py
+	$(PY) bench/studies.py
 
 lint: install
 	$(VENV)/bin/ruff check .
