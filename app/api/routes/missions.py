@@ -5,16 +5,16 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException, Query, Response, status
+from fastapi import APIRouter, Query, Response, status
 from fastapi.concurrency import run_in_threadpool
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import StreamingResponse
 
 from app.admission import Refused, admit
+from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
 from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
-from app.models import JobKind, Status
-from app.queue import InvalidCursor, MissionNotFound, MissionQueue, MissionView
+from app.models import Status
 from simcore.montecarlo import RunSamples
 from simcore.request import MissionRequest
 from simcore.result import MissionResult
@@ -30,27 +30,6 @@ _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "descr
 
 def _invalid(loc: tuple[str, ...], message: str, value: Any, kind: str = "value_error") -> RequestValidationError:
     return RequestValidationError([{"type": kind, "loc": loc, "msg": message, "input": value}])
-
-
-def _found(queue: MissionQueue, mission_id: str) -> MissionView:
-    view = queue.get(mission_id)
-    if view is None or view.kind is not JobKind.MISSION:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no mission {mission_id!r}")
-    return view
-
-
-def _succeeded(queue: MissionQueue, mission_id: str) -> MissionView:
-    view = _found(queue, mission_id)
-    if view.status is Status.SUCCEEDED:
-        return view
-    if view.status is Status.FAILED:
-        raise HTTPException(status.HTTP_409_CONFLICT, f"the mission failed: {view.error}")
-    if view.status is Status.CANCELLED:
-        raise HTTPException(status.HTTP_409_CONFLICT, "the mission was cancelled")
-    raise HTTPException(
-        status.HTTP_409_CONFLICT,
-        f"the mission is {view.status.value} ({view.runs_done} of {view.runs_total} runs done)",
-    )
 
 
 @router.post(
@@ -90,12 +69,7 @@ def list_missions(
     cursor: Annotated[str | None, Query(max_length=200)] = None,
 ) -> MissionPage:
     """Missions, newest first; follow ``next_cursor`` for older ones."""
-    try:
-        views, next_cursor = queue.list_missions(
-            Status(status_filter) if status_filter else None, limit=limit, cursor=cursor
-        )
-    except InvalidCursor as err:
-        raise _invalid(("query", "cursor"), str(err), cursor) from err
+    views, next_cursor = jobs.page(jobs.MISSION, queue, status_filter, limit, cursor)
     return MissionPage(items=[MissionStatus.of(v) for v in views], next_cursor=next_cursor)
 
 
@@ -105,15 +79,13 @@ async def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
     # The most frequent request (clients poll it): the database read is the only step that
     # leaves the event loop; checking the response model stays on it.
     view = await run_in_threadpool(queue.get, mission_id)
-    if view is None or view.kind is not JobKind.MISSION:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no mission {mission_id!r}")
-    return MissionStatus.of(view)
+    return MissionStatus.of(jobs.found(jobs.MISSION, view, mission_id))
 
 
 @router.get("/{mission_id}/result", response_model=MissionResult, responses={**_NOT_FOUND, **_NOT_FINISHED})
 def get_result(mission_id: str, queue: QueueDep) -> MissionResult:
     """The merged MissionResult; 409 until the mission has succeeded."""
-    _succeeded(queue, mission_id)
+    jobs.succeeded(jobs.MISSION, queue, mission_id)
     return MissionResult.model_validate(queue.result(mission_id))
 
 
@@ -139,7 +111,7 @@ def _csv(parts: list[RunSamples]) -> Iterator[str]:
 )
 def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
     """Per-run flight times of a succeeded mission as CSV."""
-    _succeeded(queue, mission_id)
+    jobs.succeeded(jobs.MISSION, queue, mission_id)
     return StreamingResponse(
         _csv(queue.samples(mission_id)),
         media_type="text/csv",
@@ -159,11 +131,4 @@ def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
 )
 def cancel_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
     """Cancel a queued or running mission; workers stop its shards at their next check."""
-    _found(queue, mission_id)
-    try:
-        view = queue.cancel(mission_id)
-    except MissionNotFound:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no mission {mission_id!r}") from None
-    if view.status in (Status.SUCCEEDED, Status.FAILED):
-        raise HTTPException(status.HTTP_409_CONFLICT, f"the mission already {view.status.value}")
-    return MissionStatus.of(view)
+    return MissionStatus.of(jobs.cancel(jobs.MISSION, queue, mission_id))

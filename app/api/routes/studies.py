@@ -4,15 +4,16 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, HTTPException, Query, Response, status
+from fastapi import APIRouter, Query, Response, status
 from fastapi.concurrency import run_in_threadpool
 from fastapi.exceptions import RequestValidationError
 
 from app.admission import Refused, admit
+from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
 from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
-from app.models import STUDY_KINDS, Status
-from app.queue import InvalidCursor, MissionNotFound, MissionQueue, MissionView
+from app.models import Status
+from app.queue import MissionQueue
 from app.settings import Settings
 from app.studies import StudyRequest, study_figures
 
@@ -46,13 +47,6 @@ def admit_study(study: StudyRequest, settings: Settings) -> None:
         raise _invalid(("request", *err.loc), err.message, err.value, kind=err.kind) from err
 
 
-def _found(queue: MissionQueue, study_id: str) -> MissionView:
-    view = queue.get(study_id)
-    if view is None or view.kind not in STUDY_KINDS:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no study {study_id!r}")
-    return view
-
-
 @router.post(
     "",
     status_code=status.HTTP_202_ACCEPTED,
@@ -84,21 +78,14 @@ def list_studies(
     cursor: Annotated[str | None, Query(max_length=200)] = None,
 ) -> StudyPage:
     """Studies, newest first; follow ``next_cursor`` for older ones."""
-    try:
-        views, next_cursor = queue.list_missions(
-            Status(status_filter) if status_filter else None, limit=limit, cursor=cursor, kinds=STUDY_KINDS
-        )
-    except InvalidCursor as err:
-        raise RequestValidationError(
-            [{"type": "value_error", "loc": ("query", "cursor"), "msg": str(err), "input": cursor}]
-        ) from err
+    views, next_cursor = jobs.page(jobs.STUDY, queue, status_filter, limit, cursor)
     return StudyPage(items=[StudyStatus.of(v) for v in views], next_cursor=next_cursor)
 
 
 @router.get("/{study_id}", response_model=StudyStatus, responses=_NOT_FOUND)
 async def get_study(study_id: str, queue: QueueDep) -> StudyStatus:
     """Status, progress (work units done of total), timestamps, error and request of a study."""
-    return StudyStatus.of(await run_in_threadpool(_found, queue, study_id))
+    return StudyStatus.of(jobs.found(jobs.STUDY, await run_in_threadpool(queue.get, study_id), study_id))
 
 
 @router.get(
@@ -121,16 +108,7 @@ def get_study_figures(study_id: str, queue: QueueDep) -> StudyFigures:
 
 
 def _answer(queue: MissionQueue, study_id: str) -> dict[str, Any]:
-    view = _found(queue, study_id)
-    if view.status is Status.FAILED:
-        raise HTTPException(status.HTTP_409_CONFLICT, f"the study failed: {view.error}")
-    if view.status is Status.CANCELLED:
-        raise HTTPException(status.HTTP_409_CONFLICT, "the study was cancelled")
-    if view.status is not Status.SUCCEEDED:
-        raise HTTPException(
-            status.HTTP_409_CONFLICT,
-            f"the study is {view.status.value} ({view.runs_done} of {view.runs_total} units done)",
-        )
+    jobs.succeeded(jobs.STUDY, queue, study_id)
     result = queue.result(study_id)
     assert result is not None
     return result
@@ -148,11 +126,4 @@ def _answer(queue: MissionQueue, study_id: str) -> dict[str, Any]:
 )
 def cancel_study(study_id: str, queue: QueueDep) -> StudyStatus:
     """Cancel a queued or running study; workers drop its units at their next check."""
-    _found(queue, study_id)
-    try:
-        view = queue.cancel(study_id)
-    except MissionNotFound:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no study {study_id!r}") from None
-    if view.status in (Status.SUCCEEDED, Status.FAILED):
-        raise HTTPException(status.HTTP_409_CONFLICT, f"the study already {view.status.value}")
-    return StudyStatus.of(view)
+    return StudyStatus.of(jobs.cancel(jobs.STUDY, queue, study_id))
