@@ -130,6 +130,26 @@ def sigma_shifted_bias(bias_wm2: ArrayLike, sigma_wm2: ArrayLike, sigma_shift: A
     return np.asarray(bias_wm2, dtype=float) + np.asarray(sigma_shift, dtype=float) * np.asarray(sigma_wm2, dtype=float)
 
 
+def irradiance_offsets(
+    bias_dni_wm2: ArrayLike,
+    bias_dhi_wm2: ArrayLike,
+    sigma_dni_wm2: ArrayLike,
+    sigma_dhi_wm2: ArrayLike,
+    xi_b: ArrayLike,
+    xi_d: ArrayLike,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The local adjustment added to the clear-sky DNI and DHI, before clipping [W m-2].
+
+    MODEL.md §4.1: ν_b + σ_b ξ_b and ν_d + σ_d √0.5 (ξ_d − ξ_b) (see :func:`adjusted_irradiance`).
+    """
+    xb = np.asarray(xi_b, dtype=float)
+    offset_b = np.asarray(bias_dni_wm2, dtype=float) + np.asarray(sigma_dni_wm2, dtype=float) * xb
+    offset_d = np.asarray(bias_dhi_wm2, dtype=float) + np.asarray(sigma_dhi_wm2, dtype=float) * DHI_COUPLING * (
+        np.asarray(xi_d, dtype=float) - xb
+    )
+    return offset_b, offset_d
+
+
 def adjusted_irradiance(
     dni_wm2: ArrayLike,
     dhi_wm2: ArrayLike,
@@ -153,17 +173,9 @@ def adjusted_irradiance(
     deviation σ_d. Both are 0 when the sun is at or below the horizon and clipped at ≥ 0.
     """
     up = np.asarray(altitude_rad, dtype=float) > 0.0
-    xb = np.asarray(xi_b, dtype=float)
-    dni_hat = (
-        np.asarray(dni_wm2, dtype=float)
-        + np.asarray(bias_dni_wm2, dtype=float)
-        + np.asarray(sigma_dni_wm2, dtype=float) * xb
-    )
-    dhi_hat = (
-        np.asarray(dhi_wm2, dtype=float)
-        + np.asarray(bias_dhi_wm2, dtype=float)
-        + np.asarray(sigma_dhi_wm2, dtype=float) * DHI_COUPLING * (np.asarray(xi_d, dtype=float) - xb)
-    )
+    offset_b, offset_d = irradiance_offsets(bias_dni_wm2, bias_dhi_wm2, sigma_dni_wm2, sigma_dhi_wm2, xi_b, xi_d)
+    dni_hat = np.asarray(dni_wm2, dtype=float) + offset_b
+    dhi_hat = np.asarray(dhi_wm2, dtype=float) + offset_d
     return np.where(up, np.maximum(dni_hat, 0.0), 0.0), np.where(up, np.maximum(dhi_hat, 0.0), 0.0)
 
 

@@ -6,12 +6,11 @@ fast one run by run. A run's draws depend only on (seed, run index): see :mod:`s
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from simcore import clouds
+from simcore import clearsky, clouds
 from simcore.mission import MissionSetup
 from simcore.rng import Stream, normals, uniforms
 
@@ -42,8 +41,9 @@ def draw_runs(setup: MissionSetup, first_run: int, n_runs: int) -> RunDraws:
     irr = setup.irradiance
     xi = normals(seed, Stream.IRRADIANCE, first_run, n_runs, 2)
     xi_b, xi_d = xi[:, 0], xi[:, 1]
-    offset_b = irr.bias_dni_wm2 + irr.sigma_dni_wm2 * xi_b
-    offset_d = irr.bias_dhi_wm2 + irr.sigma_dhi_wm2 * math.sqrt(0.5) * (xi_d - xi_b)
+    offset_b, offset_d = clearsky.irradiance_offsets(
+        irr.bias_dni_wm2, irr.bias_dhi_wm2, irr.sigma_dni_wm2, irr.sigma_dhi_wm2, xi_b, xi_d
+    )
 
     if setup.clouds is None:
         k_dni = k_dhi = np.ones((n_runs, 2))
