@@ -19,7 +19,7 @@ from scipy.optimize import brentq
 from simcore.data import record_path
 from simcore.montecarlo import simulate_runs
 from simcore.pv import load_pv
-from simcore.request import MissionRequest, hours_to_hhmm
+from simcore.request import MissionRequest
 
 #: Battery-only anchor [min] (21 min 50 s).
 BATTERY_ONLY_MIN = 21.0 + 50.0 / 60.0
@@ -71,17 +71,6 @@ def best_clear_sky_min(base: MissionRequest, subsystem_power_w: float, pv_effici
         design={**base.design.model_dump(), "subsystem_power_w": subsystem_power_w, "pv_efficiency_ref": eta_ref}
     )
     return _single_run_min(request)
-
-
-def start_time_scan(request: MissionRequest, step_min: float = 15.0) -> list[tuple[str, float]]:
-    """(start LST, flight time [min]) of one clear-sky run per start time from 04:00 to 20:00."""
-    out = []
-    minutes = 4 * 60.0
-    while minutes <= 20 * 60.0:
-        start = hours_to_hhmm(minutes / 60.0)
-        out.append((start, _single_run_min(request.with_overrides(start_time_lst=start))))
-        minutes += step_min
-    return out
 
 
 def calibrate(base: MissionRequest | None = None) -> CalibrationResult:

@@ -10,11 +10,11 @@ from simcore.calibration import (
     best_clear_sky_min,
     calibrate,
     clear_sky_request,
-    start_time_scan,
 )
 from simcore.mission import read_calibration
 from simcore.montecarlo import simulate
 from simcore.request import MissionRequest, hhmm_to_hours
+from simcore.studies.best_start import best_start
 
 BASE = MissionRequest()
 STORED = read_calibration(BASE.design.aircraft)
@@ -44,9 +44,9 @@ def test_stored_constants_reproduce_the_anchors_through_the_public_path():
 def test_best_start_of_15_june_comes_out_near_11_15():
     # A check of the solar geometry, not a fit: the longest clear-sky flight of that day starts
     # within ±15 min of 11:15 LST.
-    scan = start_time_scan(anchor_day_request(BASE), step_min=15.0)
-    best_start, best_time = max(scan, key=lambda item: item[1])
-    assert abs(hhmm_to_hours(best_start) - hhmm_to_hours("11:15")) <= 0.25
+    scan = best_start(anchor_day_request(BASE), step_min=15.0)
+    best_start_lst, best_time = scan["best_start_lst"], scan["flight_time_min"]
+    assert abs(hhmm_to_hours(best_start_lst) - hhmm_to_hours("11:15")) <= 0.25
     assert best_time == pytest.approx(BEST_CLEAR_SKY_MIN, abs=0.5)
 
 
