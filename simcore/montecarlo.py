@@ -94,13 +94,13 @@ def simulate_runs(
     flight_s = np.empty(stop - start)
     censored = np.zeros(stop - start, dtype=bool)
     done = 0
-    for block_start in range(start, stop, RUN_BLOCK if engine == "fast" else 1):
-        n = min(RUN_BLOCK if engine == "fast" else 1, stop - block_start)
+    block = RUN_BLOCK if engine == "fast" else 1  # the reference engine goes run by run
+    for block_start in range(start, stop, block):
+        n = min(block, stop - block_start)
         draws = draw_runs(setup, block_start, n)
         out = slice(block_start - start, block_start - start + n)
         if engine == "reference":
             flight_s[out], censored[out] = reference.simulate_run(setup, draws, 0)
-            done += n
         else:
             state = energy.initial_state(setup, draws)
             t = 0.0
@@ -115,7 +115,7 @@ def simulate_runs(
             still_flying = state.flying
             flight_s[out] = np.where(still_flying, setup.max_duration_s, state.flight_time_s)
             censored[out] = still_flying
-            done += n
+        done += n
         if progress is not None:
             progress(done)
         if should_stop is not None and should_stop():
