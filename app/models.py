@@ -1,7 +1,7 @@
 """Storage schema: jobs (missions and studies), their shards, per-shard samples, results and worker heartbeats.
 
 A job's ``kind`` says what it computes: ``mission`` (a Monte Carlo batch, split into shards of
-consecutive runs) or a study of MODEL.md §8 (``best-start``, ``year-scan``, ``group``, split
+consecutive runs) or a study of docs/model.md §8 (``best-start``, ``year-scan``, ``group``, split
 into work units: each shard holds one unit's description and, once done, its result JSON).
 Every kind goes through the same claim, lease, retry and cancellation machinery. Jobs and
 shards share one state machine::

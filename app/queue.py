@@ -16,7 +16,7 @@ A shard's samples are written in the same transaction as its ``succeeded`` state
 transaction that completes the last shard also merges every shard into the stored result and
 copies its success summary onto the mission row (what lists show without reading results).
 
-Studies (MODEL.md §8) are jobs of another ``kind`` in the same tables: their work units are
+Studies (docs/model.md §8) are jobs of another ``kind`` in the same tables: their work units are
 shards of one run each, claimed, renewed, retried and cancelled exactly like a mission's; a
 unit's result JSON is written with its ``succeeded`` state, and the transaction completing the
 last unit merges them (:func:`app.studies.merge_units`) into the stored result.

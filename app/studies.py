@@ -1,4 +1,4 @@
-"""Studies of MODEL.md §8 as queue jobs: the submitted body, its work units, each unit's computation, the merge.
+"""Studies of docs/model.md §8 as queue jobs: the submitted body, its work units, each unit's computation, the merge.
 
 A study is cut into work units that workers claim like mission shards:
 
@@ -64,7 +64,7 @@ class StudyRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     kind: StudyKindName
-    group: GroupName | None = Field(None, description="the study group of MODEL.md §8 (kind = group only)")
+    group: GroupName | None = Field(None, description="the study group of docs/model.md §8 (kind = group only)")
     request: MissionRequest = Field(default_factory=MissionRequest, description="the base mission")
     options: StudyOptions = Field(default_factory=StudyOptions)
 

@@ -2,7 +2,7 @@
 
 Pure numerical code (numpy/scipy/numba): no web, database or file-system side effects beyond
 reading its own data files and the on-disk flight-profile cache.
-The model is specified in MODEL.md; every function cites its section.
+The model is documented in docs/model.md; every function cites its section.
 """
 
 __version__ = "0.1.0"

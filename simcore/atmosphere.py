@@ -1,6 +1,6 @@
 """International Standard Atmosphere, troposphere.
 
-MODEL.md §4.3. A standard day for the flight dynamics, so that a cached flight profile does not
+docs/model.md §4.3. A standard day for the flight dynamics, so that a cached flight profile does not
 depend on the time of day. Constants as in the U.S. Standard Atmosphere 1976 / ISO 2533.
 """
 
@@ -28,7 +28,7 @@ RHO0 = P0_PA / (R_AIR * T0_K)
 
 
 def geopotential_altitude_m(h_m: ArrayLike) -> np.ndarray:
-    """Geopotential altitude h_geo = R₀ h/(R₀ + h) of a geometric altitude above sea level [m]. MODEL.md §4.3."""
+    """Geopotential altitude h_geo = R₀ h/(R₀ + h) of a geometric altitude above sea level [m]. docs/model.md §4.3."""
     h = np.asarray(h_m, dtype=float)
     return R0_M * h / (R0_M + h)
 
@@ -36,7 +36,7 @@ def geopotential_altitude_m(h_m: ArrayLike) -> np.ndarray:
 def isa(h_m: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """ISA temperature [K], pressure [Pa] and density [kg m-3] at geometric altitude ``h_m`` above sea level.
 
-    MODEL.md §4.3::
+    docs/model.md §4.3::
 
         T = T₀ − γ h_geo,   p = p₀ (1 − γ h_geo/T₀)^(g₀/(R γ)),   ρ = p/(R T)
 
@@ -54,5 +54,5 @@ def isa(h_m: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def density_kgm3(h_m: ArrayLike) -> np.ndarray:
-    """ISA air density at geometric altitude ``h_m`` above sea level [kg m-3]. MODEL.md §4.3."""
+    """ISA air density at geometric altitude ``h_m`` above sea level [kg m-3]. docs/model.md §4.3."""
     return isa(h_m)[2]

@@ -1,6 +1,6 @@
 """The Li-ion battery: Tremblay's model, the filtered current, and the CC–CV charge management.
 
-MODEL.md §5. Current is positive when discharging (the Simulink convention); ``it`` is the
+docs/model.md §5. Current is positive when discharging (the Simulink convention); ``it`` is the
 extracted charge Q_ex [Ah]. The voltage model is Tremblay & Dessaint (2009), "Experimental
 validation of a battery dynamic model for EV applications", World Electric Vehicle Journal 3,
 with a first-order filter H(s) = 1/(T s + 1) giving the current i* of the polarisation terms.
@@ -40,7 +40,7 @@ CHARGE_POLARISATION_OFFSET = 0.1
 
 @dataclass(frozen=True)
 class BatteryParams:
-    """A battery pack: Tremblay parameters, charger and state-of-charge definition (MODEL.md §5).
+    """A battery pack: Tremblay parameters, charger and state-of-charge definition (docs/model.md §5).
 
     Attributes
     ----------
@@ -95,10 +95,10 @@ class BatteryParams:
             raise ValueError(f"eta_charge must be in (0, 1], got {self.eta_charge}")
 
     def scaled(self, factor: float) -> BatteryParams:
-        """The pack of ``factor`` such packs in parallel: Q × α; B, K, R_b ÷ α (MODEL.md §5).
+        """The pack of ``factor`` such packs in parallel: Q × α; B, K, R_b ÷ α (docs/model.md §5).
 
         ``factor`` = n_p for n_p identical strings; any positive value scales the same way (the
-        capacity multiplier α_b of the uncertainty analysis, MODEL.md §7). The CV gains are
+        capacity multiplier α_b of the uncertainty analysis, docs/model.md §7). The CV gains are
         multiplied by α as well, so that each string of the pack sees the charger of one string:
         the pack at current α i then behaves exactly like the original at i, in the CV phase too.
         """
@@ -137,7 +137,7 @@ def load_battery(name: str = "li_ion_3s") -> BatteryParams:
 def commanded_current_a(p_net_w: float, v_term_v: float, eta_charge: float) -> float:
     """Current asked of the battery by the power balance [A], > 0 discharges.
 
-    MODEL.md §5: i_cmd = −P η_ch / V when charging (P > 0), −P / (V η_ch) when discharging.
+    docs/model.md §5: i_cmd = −P η_ch / V when charging (P > 0), −P / (V η_ch) when discharging.
 
     Parameters
     ----------
@@ -159,7 +159,7 @@ def cccv_current_a(
 ) -> tuple[float, bool]:
     """The CC–CV charge limiter: battery current and whether the CV integrator may integrate.
 
-    MODEL.md §5. While charging (i_cmd < 0) a PI controller on e = V_max − V gives
+    docs/model.md §5. While charging (i_cmd < 0) a PI controller on e = V_max − V gives
     i_PI = −(K_p e + K_i ∫e dt) and i = min(max(i_PI, i_cmd), 0): never a larger charge than
     commanded (the surplus is curtailed), never a discharge caused by the charger. When
     discharging, i = i_cmd and the integrator holds.
@@ -204,7 +204,7 @@ def cccv_current_a(
 def cccv_integral_update(integral_vs: float, v_term_v: float, v_max_v: float, dt_s: float, integrate: bool) -> float:
     """The CV integrator after one step: ∫e dt + (V_max − V) Δt when ``integrate``, else held [V s].
 
-    MODEL.md §5; ``integrate`` comes from :func:`cccv_current_a` (anti-windup).
+    docs/model.md §5; ``integrate`` comes from :func:`cccv_current_a` (anti-windup).
     """
     if integrate:
         return integral_vs + (v_max_v - v_term_v) * dt_s
@@ -227,7 +227,7 @@ def cccv_integral_limit(integral_vs: float, i_cmd_a: float, ki: float) -> float:
 def filtered_current_a(i_star_a: float, i_a: float, dt_s: float, t_filter_s: float) -> float:
     """Filtered current i* after one step of H(s) = 1/(T s + 1) with i held over the step [A].
 
-    MODEL.md §5. Exact zero-order-hold discretisation: i*_{k+1} = i*_k + (1 − e^(−Δt/T)) (i_k − i*_k),
+    docs/model.md §5. Exact zero-order-hold discretisation: i*_{k+1} = i*_k + (1 − e^(−Δt/T)) (i_k − i*_k),
     so the result does not depend on the step size for a piecewise-constant current. T = 0 is no
     filter (i* = i).
     """
@@ -250,7 +250,7 @@ def terminal_voltage_v(
 ) -> float:
     """Terminal voltage of Tremblay's model [V].
 
-    MODEL.md §5:
+    docs/model.md §5:
 
     - discharge (i* ≥ 0): V = E₀ − K Q/(Q − it) i* − K Q/(Q − it) it + A e^(−B it) − R_b i
     - charge (i* < 0):    V = E₀ − K Q/(it + 0.1 Q) i* − K Q/(Q − it) it + A e^(−B it) − R_b i
@@ -278,19 +278,19 @@ def terminal_voltage_v(
 
 @register_jitable
 def extracted_charge_ah(it_ah: float, i_a: float, dt_s: float) -> float:
-    """Extracted charge after one step, it + i Δt / 3600 [Ah] (MODEL.md §5)."""
+    """Extracted charge after one step, it + i Δt / 3600 [Ah] (docs/model.md §5)."""
     return it_ah + i_a * dt_s / SECONDS_PER_HOUR
 
 
 @register_jitable
 def initial_extracted_charge_ah(soc0: float, capacity_ah: float, ageing: float) -> float:
-    """Extracted charge at the initial state of charge, it₀ = (1 − SOC₀) Q λ_batt [Ah] (MODEL.md §5)."""
+    """Extracted charge at the initial state of charge, it₀ = (1 − SOC₀) Q λ_batt [Ah] (docs/model.md §5)."""
     return (1.0 - soc0) * capacity_ah * ageing
 
 
 @register_jitable
 def state_of_charge(it_ah: float, capacity_ah: float, ageing: float) -> float:
-    """State of charge SOC = 1 − it / (Q λ_batt) [-] (MODEL.md §5)."""
+    """State of charge SOC = 1 − it / (Q λ_batt) [-] (docs/model.md §5)."""
     return 1.0 - it_ah / (capacity_ah * ageing)
 
 
@@ -315,7 +315,7 @@ def battery_step(
     kp_a_per_v: float,
     ki_a_per_vs: float,
 ) -> tuple[float, float, float, float, float]:
-    """One energy step of the battery under the net power ``p_net_w`` (MODEL.md §5, §6).
+    """One energy step of the battery under the net power ``p_net_w`` (docs/model.md §5, §6).
 
     In this order: the commanded current from the power and the previous terminal voltage
     (:func:`commanded_current_a`); the CC–CV limiter on the same voltage (:func:`cccv_current_a`,
@@ -364,7 +364,7 @@ def battery_step(
 def initial_state(params: BatteryParams, soc0: float) -> tuple[float, float, float, float]:
     """State at take-off for :func:`battery_step`: (it₀, i* = 0, ∫e = 0, V₀) with V₀ at rest.
 
-    MODEL.md §5: it₀ = (1 − SOC₀) Q λ_batt; the pack has rested, so i* = i = 0.
+    docs/model.md §5: it₀ = (1 − SOC₀) Q λ_batt; the pack has rested, so i* = i = 0.
     """
     it0_ah = initial_extracted_charge_ah(soc0, params.capacity_ah, params.ageing)
     v0_v = terminal_voltage_v(

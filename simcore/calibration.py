@@ -1,4 +1,4 @@
-"""The calibration anchors of MODEL.md §9 and the command that re-derives them.
+"""The calibration anchors of docs/model.md §9 and the command that re-derives them.
 
 1. Battery-only flight (solar area 0, default mission, SOC 70 % → 15 %) lasts 21 min 50 s:
    fixes the subsystem power P_sub, and nothing else.
@@ -27,7 +27,7 @@ BATTERY_ONLY_MIN = 21.0 + 50.0 / 60.0
 BEST_CLEAR_SKY_MIN = 45.0 + 11.0 / 60.0
 BEST_CLEAR_SKY_DATE = "2026-06-15"
 BEST_CLEAR_SKY_START = "11:15"
-#: Physically plausible range of η_c,ref · η_c,a (MODEL.md §9).
+#: Physically plausible range of η_c,ref · η_c,a (docs/model.md §9).
 PV_PRODUCT_RANGE = (0.15, 0.25)
 
 

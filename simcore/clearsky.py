@@ -1,6 +1,6 @@
 """Clear-sky irradiance (ASHRAE), its local adjustment and its projection on the wing.
 
-MODEL.md §4.1. The ASHRAE clear-sky model (ASHRAE Handbook — Fundamentals, ch. 14) with the
+docs/model.md §4.1. The ASHRAE clear-sky model (ASHRAE Handbook — Fundamentals, ch. 14) with the
 Kasten & Young (1989) air mass; the study's local bias ν and variability σ; the isotropic-sky
 transposition onto the upper wing surface with ground reflection from the Briegleb et al. (1986)
 albedo.
@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike
 
 from simcore.data import DATA_DIR
 
-#: Solar constant I₀ of MODEL.md §4.1 [W m-2].
+#: Solar constant I₀ of docs/model.md §4.1 [W m-2].
 SOLAR_CONSTANT_WM2 = 1353.0
 #: Relative amplitude of the orbital variation of the extraterrestrial irradiance [-].
 ORBIT_AMPLITUDE = 0.033
@@ -53,7 +53,7 @@ def _exponent_set(edition: str) -> dict[str, dict[str, float]]:
 def extraterrestrial_normal_wm2(day_of_year: ArrayLike) -> np.ndarray:
     """Extraterrestrial normal irradiance I = I₀ (1 + 0.033 cos(360° n/365)) [W m-2].
 
-    MODEL.md §4.1.
+    docs/model.md §4.1.
     """
     n = np.asarray(day_of_year, dtype=float)
     return SOLAR_CONSTANT_WM2 * (1.0 + ORBIT_AMPLITUDE * np.cos(2.0 * np.pi * n / 365.0))
@@ -62,7 +62,7 @@ def extraterrestrial_normal_wm2(day_of_year: ArrayLike) -> np.ndarray:
 def air_mass(altitude_rad: ArrayLike) -> np.ndarray:
     """Relative optical air mass m_s of Kasten & Young (1989) [-].
 
-    MODEL.md §4.1: m_s = 1/(sin α_e + 0.50572 (6.07995 + α_e[deg])^−1.6364). Defined for the sun
+    docs/model.md §4.1: m_s = 1/(sin α_e + 0.50572 (6.07995 + α_e[deg])^−1.6364). Defined for the sun
     at or above the horizon; NaN below it.
     """
     alt = np.asarray(altitude_rad, dtype=float)
@@ -75,7 +75,7 @@ def air_mass(altitude_rad: ArrayLike) -> np.ndarray:
 def ashrae_exponents(tau_b: ArrayLike, tau_d: ArrayLike, edition: str) -> tuple[np.ndarray, np.ndarray]:
     """Beam and diffuse air-mass exponents a_b, a_d of the ASHRAE clear-sky model [-].
 
-    MODEL.md §4.1: a = c₀ + c_b τ_b + c_d τ_d + c_bd τ_b τ_d, coefficients of the set that belongs
+    docs/model.md §4.1: a = c₀ + c_b τ_b + c_d τ_d + c_bd τ_b τ_d, coefficients of the set that belongs
     to ``edition`` ("2009", "2013" or "2017"; 2013 and 2017 share one set).
 
     Raises
@@ -98,7 +98,7 @@ def clear_sky_irradiance(
 ) -> tuple[np.ndarray, np.ndarray]:
     """ASHRAE clear-sky beam normal (DNI) and diffuse horizontal (DHI) irradiance [W m-2].
 
-    MODEL.md §4.1: I_bn = I exp(−τ_b m_s^a_b), I_dh = I exp(−τ_d m_s^a_d); both 0 where the sun is
+    docs/model.md §4.1: I_bn = I exp(−τ_b m_s^a_b), I_dh = I exp(−τ_d m_s^a_d); both 0 where the sun is
     at or below the horizon.
 
     Parameters
@@ -125,7 +125,7 @@ def clear_sky_irradiance(
 def sigma_shifted_bias(bias_wm2: ArrayLike, sigma_wm2: ArrayLike, sigma_shift: ArrayLike) -> np.ndarray:
     """Deterministic confidence-band bias ν = ν₀ + α_σ σ [W m-2].
 
-    MODEL.md §4.1 (the yearly study's α_σ ∈ {−3, …, 3}, the same α_σ for DNI and DHI).
+    docs/model.md §4.1 (the yearly study's α_σ ∈ {−3, …, 3}, the same α_σ for DNI and DHI).
     """
     return np.asarray(bias_wm2, dtype=float) + np.asarray(sigma_shift, dtype=float) * np.asarray(sigma_wm2, dtype=float)
 
@@ -140,7 +140,7 @@ def irradiance_offsets(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The local adjustment added to the clear-sky DNI and DHI, before clipping [W m-2].
 
-    MODEL.md §4.1: ν_b + σ_b ξ_b and ν_d + σ_d √0.5 (ξ_d − ξ_b) (see :func:`adjusted_irradiance`).
+    docs/model.md §4.1: ν_b + σ_b ξ_b and ν_d + σ_d √0.5 (ξ_d − ξ_b) (see :func:`adjusted_irradiance`).
     """
     xb = np.asarray(xi_b, dtype=float)
     offset_b = np.asarray(bias_dni_wm2, dtype=float) + np.asarray(sigma_dni_wm2, dtype=float) * xb
@@ -163,7 +163,7 @@ def adjusted_irradiance(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Locally adjusted DNI and DHI, Î_bn and Î_dh [W m-2].
 
-    MODEL.md §4.1::
+    docs/model.md §4.1::
 
         Î_bn = I_bn + ν_b + σ_b ξ_b
         Î_dh = I_dh + ν_d + σ_d √0.5 (ξ_d − ξ_b)
@@ -184,7 +184,7 @@ def incidence_cosine(
 ) -> np.ndarray:
     """Cosine of the angle between the sun and the wing normal (−z body axis), cos λ_i [-].
 
-    MODEL.md §4.1::
+    docs/model.md §4.1::
 
         cos λ_i = −cos α_e cos α_s (sφ sψ + cφ sθ cψ) + cos α_e sin α_s (sφ cψ − cφ sθ sψ) + sin α_e cφ cθ
 
@@ -209,14 +209,14 @@ def incidence_cosine(
 
 
 def wing_tilt_rad(phi_rad: ArrayLike, theta_rad: ArrayLike) -> np.ndarray:
-    """Tilt of the wing from the horizontal, λ_t = acos(cφ cθ) [rad]. MODEL.md §4.1."""
+    """Tilt of the wing from the horizontal, λ_t = acos(cφ cθ) [rad]. docs/model.md §4.1."""
     return np.arccos(np.clip(np.cos(phi_rad) * np.cos(theta_rad), -1.0, 1.0))
 
 
 def briegleb_albedo(albedo0: ArrayLike, roughness: ArrayLike, altitude_rad: ArrayLike) -> np.ndarray:
     """Ground albedo α_r = α₀ (1 + d_r)/(1 + 2 d_r cos θ_z), θ_z = 90° − α_e [-].
 
-    MODEL.md §4.1 (Briegleb et al. 1986). cos θ_z is taken as 0 with the sun below the horizon,
+    docs/model.md §4.1 (Briegleb et al. 1986). cos θ_z is taken as 0 with the sun below the horizon,
     where the formula has no meaning (and could divide by zero for d_r > 0.5); no irradiance is
     reflected then anyway.
     """
@@ -236,7 +236,7 @@ def wing_irradiance_factors(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Factors of the wing irradiance, linear in the adjusted DNI and DHI: I_T = f_dni Î_bn + f_dhi Î_dh.
 
-    MODEL.md §4.1 regrouped::
+    docs/model.md §4.1 regrouped::
 
         f_dni = max(cos λ_i, 0) + α_r sin α_e sin²(λ_t/2)
         f_dhi = cos²(λ_t/2) + α_r sin²(λ_t/2)
@@ -270,7 +270,7 @@ def wing_irradiance_wm2(
 ) -> np.ndarray:
     """Total irradiance on the upper wing surface I_T = I_b + I_d + I_r [W m-2].
 
-    MODEL.md §4.1, term by term::
+    docs/model.md §4.1, term by term::
 
         I_b = Î_bn cos λ_i  if cos λ_i ≥ 0, else 0
         I_d = Î_dh cos²(λ_t/2)

@@ -1,6 +1,6 @@
 """Climate records: a site with its ASHRAE optical depths, albedo and temperature normals.
 
-MODEL.md §4.1 (τ tables on the 21st of each month, interpolated linearly in day of year, wrapping
+docs/model.md §4.1 (τ tables on the 21st of each month, interpolated linearly in day of year, wrapping
 December → January) and §4.3 (daily temperature extremes, interpolated between mid-month values).
 Records are the commented TOML files of ``simcore/data/climates``.
 
@@ -40,7 +40,7 @@ def _periodic_interp(day_of_year: ArrayLike, days: np.ndarray, values: np.ndarra
 
 @dataclass(frozen=True, eq=False)
 class Climate:
-    """A site and its climate (MODEL.md §4.1, §4.3).
+    """A site and its climate (docs/model.md §4.1, §4.3).
 
     Monthly arrays are read-only, January first. Equality is identity (the record holds arrays).
 

@@ -1,6 +1,6 @@
 """Stochastic clouds: a semi-Markov clear/cloudy process and its irradiance modifiers.
 
-MODEL.md §4.2. The process lives on a grid of step Δt (10 min by default): sample k is the state
+docs/model.md §4.2. The process lives on a grid of step Δt (10 min by default): sample k is the state
 at time kΔt after the start of the mission window, and a state held for m samples lasts mΔt.
 Every random number is an input (uniforms on [0, 1)), so that the
 caller owns the random streams and a run's clouds depend only on its own stream (§7).
@@ -34,7 +34,7 @@ _DWELL_TOLERANCE = 1e-9
 
 @dataclass(frozen=True)
 class CloudParams:
-    """Parameters of the cloud process (MODEL.md §4.2).
+    """Parameters of the cloud process (docs/model.md §4.2).
 
     Attributes
     ----------
@@ -144,7 +144,7 @@ def _clear_grid(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudPara
 def cloud_states(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudParams) -> np.ndarray:
     """Semi-Markov clear/cloudy states on the grid, 0 cloudy and 1 clear.
 
-    MODEL.md §4.2. The time in the current state t_state counts from the state's first sample
+    docs/model.md §4.2. The time in the current state t_state counts from the state's first sample
     (0 there). Between samples k − 1 and k the state may change only if t_state ≥ t_min, then with
     probability p_i = Δt/(t_i − t_min); a state thus lasts t_min + K Δt with K ~ Geometric(p_i) on
     {1, 2, …}, mean t_i exactly when t_min is a multiple of Δt. The initial state is clear when
@@ -189,7 +189,7 @@ def _opacity_grid(clear: np.ndarray, u_opaque: ArrayLike, u_level: ArrayLike, p_
 def episode_opacity(states: ArrayLike, u_opaque: ArrayLike, u_level: ArrayLike, p_opaque: float) -> np.ndarray:
     """Cloud opacity O per sample, drawn once on entry into each cloudy episode.
 
-    MODEL.md §4.2: O = 1 if ξ₁ < p_op, else O = 0.2 + 0.6 ξ₂, held for the whole episode, with
+    docs/model.md §4.2: O = 1 if ξ₁ < p_op, else O = 0.2 + 0.6 ξ₂, held for the whole episode, with
     ξ₁ = ``u_opaque`` and ξ₂ = ``u_level`` at the episode's first sample; O = 0 when clear.
 
     Parameters
@@ -258,7 +258,7 @@ def _smoothed_grid(x: np.ndarray, params: CloudParams) -> np.ndarray:
 def smoothed_opacity(opacity: ArrayLike, params: CloudParams) -> np.ndarray:
     """Opacity with physical cloud edges, Ô, along the last axis (the grid).
 
-    MODEL.md §4.2. First a centred moving average of width w = round(t_ramp/Δt) samples (halves
+    docs/model.md §4.2. First a centred moving average of width w = round(t_ramp/Δt) samples (halves
     rounded up), edges padded with the edge value; for an even w the window holds w/2 samples
     before the centre and w/2 − 1 after it (as ``scipy.ndimage.uniform_filter1d``). Then a
     zero-phase first-order low-pass Ô_i = (1 − α_O) Ô_{i−1} + α_O Õ_i, α_O = Δt/t_ramp, run forward
@@ -270,7 +270,7 @@ def smoothed_opacity(opacity: ArrayLike, params: CloudParams) -> np.ndarray:
 
 
 def cloud_modifiers(smoothed: ArrayLike, k_dni_min: ArrayLike, k_dhi_max: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """Irradiance modifiers k_DNI = 1 − Ô (1 − k_min,DNI) and k_DHI = 1 + Ô (k_max,DHI − 1). MODEL.md §4.2."""
+    """Irradiance modifiers k_DNI = 1 − Ô (1 − k_min,DNI) and k_DHI = 1 + Ô (k_max,DHI − 1). docs/model.md §4.2."""
     o = np.asarray(smoothed, dtype=float)
     return 1.0 - o * (1.0 - np.asarray(k_dni_min, dtype=float)), 1.0 + o * (np.asarray(k_dhi_max, dtype=float) - 1.0)
 
@@ -280,7 +280,7 @@ def cloud_profile(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Cloud modifiers k_DNI, k_DHI on the grid, shape (runs, n), from the run's uniforms.
 
-    MODEL.md §4.2: :func:`cloud_states`, :func:`episode_opacity`, :func:`smoothed_opacity` and
+    docs/model.md §4.2: :func:`cloud_states`, :func:`episode_opacity`, :func:`smoothed_opacity` and
     :func:`cloud_modifiers` in turn. ``u_initial`` has shape (runs,), the others (runs, n) with n
     from :func:`cloud_grid_size`.
     """
@@ -293,7 +293,7 @@ def cloud_profile(
 def interpolate_modifiers(grid: ArrayLike, step_s: float, t_s: ArrayLike) -> np.ndarray:
     """Linear interpolation of a grid (…, n) sampled every ``step_s`` to the times ``t_s`` (m,).
 
-    MODEL.md §4.2 (the modifiers at every simulation time). Time 0 is the first sample.
+    docs/model.md §4.2 (the modifiers at every simulation time). Time 0 is the first sample.
 
     Returns
     -------

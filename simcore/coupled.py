@@ -1,4 +1,4 @@
-"""The coupled validation reference of MODEL.md §3: the whole mission flown, then its energy balance.
+"""The coupled validation reference of docs/model.md §3: the whole mission flown, then its energy balance.
 
 The decoupled strategy (the default) flies the initial segment and one periodic loop and repeats
 the loop for the rest of the mission. Here the 6-DoF + autopilot instead flies the *whole*
@@ -6,7 +6,7 @@ mission continuously at 1 ms (``profile.continuous_samples``), and the 0.1 s ref
 engine integrates the battery along that flight. The battery does not act back on the flight
 (the autopilot holds airspeed whatever the state of charge), so integrating the two one after the
 other over the same samples is the same computation as integrating them together. Clear sky only:
-this is what MODEL.md §3 compares on.
+this is what docs/model.md §3 compares on.
 """
 
 from __future__ import annotations

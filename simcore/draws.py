@@ -1,4 +1,4 @@
-"""The random inputs of each Monte Carlo run (MODEL.md §7), drawn from per-run streams.
+"""The random inputs of each Monte Carlo run (docs/model.md §7), drawn from per-run streams.
 
 Both energy engines consume the same :class:`RunDraws`, so the reference engine can check the
 fast one run by run. A run's draws depend only on (seed, run index): see :mod:`simcore.rng`.
@@ -20,11 +20,11 @@ class RunDraws:
     """Per-run random inputs for runs ``first_run … first_run + n − 1``."""
 
     first_run: int
-    xi_b: np.ndarray  # standard normal draws of the irradiance adjustment (MODEL.md §4.1)
+    xi_b: np.ndarray  # standard normal draws of the irradiance adjustment (docs/model.md §4.1)
     xi_d: np.ndarray
-    offset_dni_wm2: np.ndarray  # ν_b + σ_b ξ_b  (MODEL.md §4.1)
+    offset_dni_wm2: np.ndarray  # ν_b + σ_b ξ_b  (docs/model.md §4.1)
     offset_dhi_wm2: np.ndarray  # ν_d + σ_d √0.5 (ξ_d − ξ_b)
-    k_dni: np.ndarray  # (n, grid) cloud modifiers on the cloud grid (MODEL.md §4.2); ones when clear sky
+    k_dni: np.ndarray  # (n, grid) cloud modifiers on the cloud grid (docs/model.md §4.2); ones when clear sky
     k_dhi: np.ndarray
     cloud_step_s: float
     battery_factor: np.ndarray  # α_b: Q × α_b; B, K, R_b ÷ α_b

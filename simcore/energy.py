@@ -1,4 +1,4 @@
-"""The energy simulation of MODEL.md §6 — the fast, vectorised engine.
+"""The energy simulation of docs/model.md §6 — the fast, vectorised engine.
 
 The flight profile, the sun, the clear sky and the air temperature are the same for every run of
 a batch, so they are computed once per time chunk (vectorised over time); only the irradiance
@@ -7,7 +7,7 @@ recursion is a numba kernel, parallel over runs, that calls the very PV and batt
 reference engine (:mod:`simcore.reference`) calls.
 
 Time step. The reference steps at the profile's 0.1 s. This engine steps at ``energy_step_s``
-(default 1 s, MODEL.md §6 allows a coarser step where the benchmark shows ≤ 0.5 % flight-time
+(default 1 s, docs/model.md §6 allows a coarser step where the benchmark shows ≤ 0.5 % flight-time
 difference): the exogenous inputs of each step are the means of its 0.1 s profile samples, so the
 energy drawn in turns and roll transitions is kept, not aliased. Both engines break the
 algebraic V–i loop with the previous step's terminal voltage (see ``battery.battery_step``), and
@@ -40,7 +40,7 @@ _state_of_charge = numba.njit(cache=True, error_model="numpy")(battery.state_of_
 
 @dataclass(frozen=True)
 class WingEnvironment:
-    """Run-independent inputs at profile samples (MODEL.md §4.1, §4.3, §3).
+    """Run-independent inputs at profile samples (docs/model.md §4.1, §4.3, §3).
 
     The wing irradiance of a run is ``f_dni · Î_bn + f_dhi · Î_dh`` with Î the run's adjusted
     clear-sky values times its cloud modifiers.
@@ -70,7 +70,7 @@ def wing_environment(setup: MissionSetup, first_sample: int, stop_sample: int) -
     samples = profile.window(first_sample, stop_sample)
     t_s = np.arange(first_sample, stop_sample) * profile.dt_s
     day, lst_h = setup.day_and_lst(t_s)
-    # MODEL.md §4.4: the latitude used for the sun follows the north displacement.
+    # docs/model.md §4.4: the latitude used for the sun follows the north displacement.
     latitude_deg = np.degrees(latitude_after_north_rad(np.radians(setup.latitude_deg), samples["north_m"]))
     altitude_rad, azimuth_rad = sun.solar_position(
         day, lst_h, latitude_deg, setup.longitude_deg, setup.standard_meridian_deg
@@ -101,7 +101,7 @@ def wing_environment(setup: MissionSetup, first_sample: int, stop_sample: int) -
 
 @dataclass
 class BatchState:
-    """The evolving state of a block of runs (MODEL.md §5: it, i*, the CC–CV integrator)."""
+    """The evolving state of a block of runs (docs/model.md §5: it, i*, the CC–CV integrator)."""
 
     extracted_ah: np.ndarray
     filtered_current_a: np.ndarray
@@ -151,7 +151,7 @@ def _advance(
         it_r, istar_r, integ_r, v_r, soc_r = it[r], istar[r], integ[r], volt[r], soc[r]
         q, ageing = batt[r, 0], batt[r, 9]
         for k in range(n_steps):
-            # Cloud modifiers interpolated from the cloud grid (MODEL.md §4.2).
+            # Cloud modifiers interpolated from the cloud grid (docs/model.md §4.2).
             x = t_mid_s[k] / cloud_step_s
             j = min(int(x), n_grid - 2)
             w = x - j

@@ -1,6 +1,6 @@
 """Normal gravity of the WGS-84 ellipsoid and the latitude reached by flying north.
 
-MODEL.md §4.4: Somigliana's closed formula with an inverse-square height factor on the local
+docs/model.md §4.4: Somigliana's closed formula with an inverse-square height factor on the local
 geocentric radius, and the meridian radius of curvature for the latitude update. Constants of
 NIMA TR8350.2, *Department of Defense World Geodetic System 1984*.
 """
@@ -23,7 +23,7 @@ SEMI_MINOR_AXIS_M = 6356752.3142
 
 
 def geocentric_radius_m(latitude_rad: ArrayLike) -> np.ndarray:
-    """R_e = a b / √(a² sin² L + b² cos² L), the radius used by the height factor [m]. MODEL.md §4.4."""
+    """R_e = a b / √(a² sin² L + b² cos² L), the radius used by the height factor [m]. docs/model.md §4.4."""
     lat = np.asarray(latitude_rad, dtype=float)
     a, b = SEMI_MAJOR_AXIS_M, SEMI_MINOR_AXIS_M
     return a * b / np.sqrt((a * np.sin(lat)) ** 2 + (b * np.cos(lat)) ** 2)
@@ -32,7 +32,7 @@ def geocentric_radius_m(latitude_rad: ArrayLike) -> np.ndarray:
 def gravity_ms2(latitude_rad: ArrayLike, altitude_m: ArrayLike) -> np.ndarray:
     """Gravity g = g_e (1 + k sin² L)/√(1 − e² sin² L) · (R_e/(R_e + h))² [m s-2].
 
-    MODEL.md §4.4.
+    docs/model.md §4.4.
 
     Parameters
     ----------
@@ -48,13 +48,13 @@ def gravity_ms2(latitude_rad: ArrayLike, altitude_m: ArrayLike) -> np.ndarray:
 
 
 def meridian_radius_m(latitude_rad: ArrayLike) -> np.ndarray:
-    """Meridian radius of curvature R_m = a (1 − e²)/(1 − e² sin² L)^(3/2) [m]. MODEL.md §4.4."""
+    """Meridian radius of curvature R_m = a (1 − e²)/(1 − e² sin² L)^(3/2) [m]. docs/model.md §4.4."""
     sin2 = np.sin(np.asarray(latitude_rad, dtype=float)) ** 2
     return SEMI_MAJOR_AXIS_M * (1.0 - ECCENTRICITY_SQUARED) / (1.0 - ECCENTRICITY_SQUARED * sin2) ** 1.5
 
 
 def latitude_after_north_rad(latitude0_rad: ArrayLike, north_m: ArrayLike) -> np.ndarray:
-    """Latitude after a north displacement x_n, L₀ + x_n/R_m(L₀) [rad]. MODEL.md §4.4.
+    """Latitude after a north displacement x_n, L₀ + x_n/R_m(L₀) [rad]. docs/model.md §4.4.
 
     R_m is taken at the starting latitude: over the few kilometres of a mission its change is
     below 10⁻⁶ relative.

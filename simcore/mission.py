@@ -2,7 +2,7 @@
 
 ``prepare(request)`` turns the validated :class:`~simcore.request.MissionRequest` into a
 :class:`MissionSetup`: the climate record, the irradiance adjustment, the cloud parameters, the
-PV and battery parameters of the design (with the calibrated values of MODEL.md §9), and the
+PV and battery parameters of the design (with the calibrated values of docs/model.md §9), and the
 flight profile. Everything downstream (the fast engine, the reference engine, the studies) reads
 the setup and never the raw request, so "null means the default" is decided here, once.
 """
@@ -38,7 +38,7 @@ class RequestError(ValueError):
 
 @dataclass(frozen=True)
 class Calibration:
-    """The two constants fixed by the calibration anchors of MODEL.md §9 (aircraft data file)."""
+    """The two constants fixed by the calibration anchors of docs/model.md §9 (aircraft data file)."""
 
     subsystem_power_w: float
     pv_efficiency_product: float  # η_c,ref · η_c,a
@@ -46,7 +46,7 @@ class Calibration:
 
 @dataclass(frozen=True)
 class Irradiance:
-    """Clear-sky model choice and the local adjustment of MODEL.md §4.1."""
+    """Clear-sky model choice and the local adjustment of docs/model.md §4.1."""
 
     edition: str
     tau_override: tuple[float, float] | None  # (τ_b, τ_d) or None for the climate table
@@ -91,11 +91,11 @@ class MissionSetup:
         return mission_clock(self.start_date, self.start_lst_h, t_s)
 
     def run_battery(self, battery_factor: float) -> BatteryParams:
-        """The battery of one run: the design's pack scaled by the run's α_b (MODEL.md §7)."""
+        """The battery of one run: the design's pack scaled by the run's α_b (docs/model.md §7)."""
         return self.battery.scaled(battery_factor)
 
     def flight_air_temperature_c(self, day_of_year, lst_h, altitude_msl_m):
-        """Air temperature at the aircraft [°C]: Parton–Logan at the ground less the lapse (MODEL.md §4.3)."""
+        """Air temperature at the aircraft [°C]: Parton–Logan at the ground less the lapse (docs/model.md §4.3)."""
         t_min_c, t_max_c, t_min_time_h, t_max_time_h = self.temperature_overrides
         ground_c = temperature.ground_air_temperature_c(
             day_of_year,
@@ -114,7 +114,7 @@ class MissionSetup:
         )
 
     def optical_depths(self, day_of_year: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(τ_b, τ_d) on each day: the request's constant pair, or the climate table (MODEL.md §4.1)."""
+        """(τ_b, τ_d) on each day: the request's constant pair, or the climate table (docs/model.md §4.1)."""
         if self.irradiance.tau_override is not None:
             tau_b, tau_d = self.irradiance.tau_override
             shape = np.shape(day_of_year)
@@ -133,7 +133,7 @@ def mission_clock(start_date: dt.date, start_lst_h: float, t_s: np.ndarray | flo
 
 
 def read_calibration(aircraft_name: str) -> Calibration:
-    """The calibrated P_sub and η_c,ref η_c,a stored in the aircraft data file (MODEL.md §9)."""
+    """The calibrated P_sub and η_c,ref η_c,a stored in the aircraft data file (docs/model.md §9)."""
     table = load_record("aircraft", aircraft_name)["calibration"]
     return Calibration(float(table["subsystem_power_w"]), float(table["pv_efficiency_product"]))
 
@@ -151,7 +151,7 @@ def _irradiance(request: MissionRequest, climate: Climate) -> Irradiance:
     bias_b, bias_d = irr.bias_dni_wm2, irr.bias_dhi_wm2
     sigma_b, sigma_d = irr.sigma_dni_wm2, irr.sigma_dhi_wm2
     if irr.sigma_shift is not None:
-        # Deterministic confidence-band shift ν = ν₀ + α_σ σ, no random draw (MODEL.md §4.1).
+        # Deterministic confidence-band shift ν = ν₀ + α_σ σ, no random draw (docs/model.md §4.1).
         bias_b = float(clearsky.sigma_shifted_bias(bias_b, sigma_b, irr.sigma_shift))
         bias_d = float(clearsky.sigma_shifted_bias(bias_d, sigma_d, irr.sigma_shift))
         sigma_b = sigma_d = 0.0

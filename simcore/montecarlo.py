@@ -1,4 +1,4 @@
-"""Monte Carlo batches of missions and their statistics (MODEL.md §7) — the orchestrating entry point.
+"""Monte Carlo batches of missions and their statistics (docs/model.md §7) — the orchestrating entry point.
 
 ``simulate(request)`` answers a request; ``simulate_runs`` computes any contiguous range of run
 indices (a worker's shard), and ``summarize`` turns the samples into a
@@ -129,7 +129,7 @@ def summarize(
     timings_s: dict[str, float] | None = None,
     engine: str = "fast",
 ) -> MissionResult:
-    """The MissionResult of MODEL.md §7 from the samples of the whole batch."""
+    """The MissionResult of docs/model.md §7 from the samples of the whole batch."""
     ft = samples.flight_time_min
     if len(samples) != request.monte_carlo.runs or samples.start != 0:
         raise ValueError(f"samples cover runs [{samples.start}, {samples.start + len(samples)}), "

@@ -1,10 +1,10 @@
 """Flight profiles: the time histories that feed the energy balance, and their on-disk cache.
 
-MODEL.md §3. A :class:`FlightProfile` holds two segments sampled every ``dt_s`` (0.1 s): the
+docs/model.md §3. A :class:`FlightProfile` holds two segments sampled every ``dt_s`` (0.1 s): the
 *initial* segment, flown once from the start point to the middle of the first loop leg, and the
 *loop*, flown repeatedly from there. Each holds t, φ, θ, ψ, V, the propulsion power P_P, the
 altitude above sea level and the north displacement x_n from the start point (for the latitude
-update of MODEL.md §4.4), and the east displacement for maps. The flown sequence is the initial
+update of docs/model.md §4.4), and the east displacement for maps. The flown sequence is the initial
 segment once, then the loop repeated (:meth:`FlightProfile.expand`).
 
 Two fidelities produce profiles: ``"quasi_steady"`` (trimmed legs and coordinated turns,
@@ -12,7 +12,7 @@ Two fidelities produce profiles: ``"quasi_steady"`` (trimmed legs and coordinate
 simulation, :mod:`simcore.aircraft.flight`).
 
 A profile depends only on its inputs: the aircraft's flight data, the trajectory, the airspeed,
-the altitude above sea level, the latitude (gravity), the atmosphere (ISA, MODEL.md §4.3), the
+the altitude above sea level, the latitude (gravity), the atmosphere (ISA, docs/model.md §4.3), the
 fidelity and the code that computes it. :func:`flight_profile` caches profiles under a SHA-256 of
 exactly those inputs, in memory and as ``.npz`` files in ``$SORTIE_PROFILE_CACHE`` (default
 ``~/.cache/sortie/profiles``, or under ``$XDG_CACHE_HOME``). Files are written to a temporary name
@@ -40,12 +40,12 @@ from simcore.aircraft.quasi_steady import quasi_steady_segments
 from simcore.request import MissionRequest
 from simcore.trajectory import Trajectory, trajectory_for
 
-#: Sample interval of every profile [s] (the energy balance's reference step, MODEL.md §6).
+#: Sample interval of every profile [s] (the energy balance's reference step, docs/model.md §6).
 PROFILE_DT_S = 0.1
 #: Fidelities that :func:`flight_profile` can build.
 FIDELITIES = ("quasi_steady", "six_dof")
 #: The atmosphere and gravity models a profile is computed with (part of the cache key).
-ATMOSPHERE_MODEL = "ISA troposphere (MODEL.md §4.3), WGS-84 normal gravity (MODEL.md §4.4)"
+ATMOSPHERE_MODEL = "ISA troposphere (docs/model.md §4.3), WGS-84 normal gravity (docs/model.md §4.4)"
 #: Channels of a profile segment besides the time.
 CHANNELS = ("phi_rad", "theta_rad", "psi_rad", "airspeed_ms", "prop_power_w", "altitude_msl_m", "north_m", "east_m")
 #: Profiles kept in memory per process.
@@ -123,7 +123,7 @@ class ProfileSegment:
 
 @dataclass(frozen=True, eq=False)
 class FlightProfile:
-    """The flight as the energy balance sees it (MODEL.md §3): an initial segment, then a loop repeated.
+    """The flight as the energy balance sees it (docs/model.md §3): an initial segment, then a loop repeated.
 
     Attributes
     ----------
@@ -238,7 +238,7 @@ def quasi_steady_profile(
     altitude_msl_m: float,
     latitude_deg: float,
 ) -> FlightProfile:
-    """The quasi-steady profile: trimmed straight legs and coordinated turns (MODEL.md §1, §3).
+    """The quasi-steady profile: trimmed straight legs and coordinated turns (docs/model.md §1, §3).
 
     See :mod:`simcore.aircraft.quasi_steady`. ``altitude_msl_m`` is the altitude above sea level of
     the trajectory's start point (site elevation + its altitude above ground).
@@ -277,7 +277,7 @@ def six_dof_profile(
     altitude_msl_m: float,
     latitude_deg: float,
 ) -> FlightProfile:
-    """The decoupled 6-DoF + autopilot profile (MODEL.md §1–§3).
+    """The decoupled 6-DoF + autopilot profile (docs/model.md §1–§3).
 
     The initial segment and the laps of the loop are flown at 1 ms until the loop is periodic
     (:func:`simcore.aircraft.flight.decoupled_flight` defines the measure); both are sampled at
@@ -391,7 +391,7 @@ def _request_inputs(request: MissionRequest) -> tuple[Aircraft, Trajectory, floa
 
 
 def flight_profile(request: MissionRequest) -> FlightProfile:
-    """The flight profile of a mission request, by ``request.mission.fidelity`` (MODEL.md §3).
+    """The flight profile of a mission request, by ``request.mission.fidelity`` (docs/model.md §3).
 
     The altitude above sea level is the site elevation plus the mission's altitude above ground;
     gravity is taken at the site's latitude.
@@ -402,7 +402,7 @@ def flight_profile(request: MissionRequest) -> FlightProfile:
 def continuous_samples(request: MissionRequest, n_samples: int) -> dict[str, np.ndarray]:
     """The first ``n_samples`` of the flight flown without decoupling, as :meth:`FlightProfile.expand` gives them.
 
-    The validation reference of MODEL.md §3: with ``six_dof`` fidelity the 6-DoF + autopilot flies
+    The validation reference of docs/model.md §3: with ``six_dof`` fidelity the 6-DoF + autopilot flies
     the whole mission continuously (no periodic loop substituted), sampled every profile step;
     the quasi-steady flight is periodic by construction, so it is its profile expanded.
     """

@@ -1,7 +1,7 @@
 """The PV chain: cell temperature, cell efficiency, array output at the maximum power point, MPPT
 losses and the net power at the battery.
 
-MODEL.md §5. The cell temperature is the study's convective-cooling model with the McAdams
+docs/model.md §5. The cell temperature is the study's convective-cooling model with the McAdams
 wind-driven heat-transfer coefficient h = 5.7 + 3.8 V [W m-2 K-1] (it is pvlib's Faiman model with
 U₀ = 22.8, U₁ = 15.2); the efficiency is the linear temperature derating of Evans (1981).
 
@@ -30,7 +30,7 @@ CONVECTION_AIRSPEED_W_M2K_PER_MS = 3.8
 
 @dataclass(frozen=True)
 class PVParams:
-    """Parameters of the PV array and its MPPT converter (MODEL.md §5).
+    """Parameters of the PV array and its MPPT converter (docs/model.md §5).
 
     Attributes
     ----------
@@ -87,7 +87,7 @@ def load_pv(name: str = "mono_si") -> PVParams:
 def cell_temperature_c(t_air_c: float, irradiance_wm2: float, airspeed_ms: float) -> float:
     """Cell temperature T_c = T_air + 0.25 / (5.7 + 3.8 V) · I_T [°C].
 
-    MODEL.md §5: convective cooling by the airflow over the wing.
+    docs/model.md §5: convective cooling by the airflow over the wing.
 
     Parameters
     ----------
@@ -106,7 +106,7 @@ def cell_temperature_c(t_air_c: float, irradiance_wm2: float, airspeed_ms: float
 def cell_efficiency(eta_ref: float, beta_ref_per_k: float, t_ref_c: float, t_cell_c: float) -> float:
     """Cell efficiency η_c,T = η_c,ref (1 − β_ref (T_c − T_ref)) [-].
 
-    MODEL.md §5.
+    docs/model.md §5.
 
     Parameters
     ----------
@@ -124,7 +124,7 @@ def cell_efficiency(eta_ref: float, beta_ref_per_k: float, t_ref_c: float, t_cel
 def array_power_w(eta_camber: float, eta_cell: float, area_m2: float, irradiance_wm2: float) -> float:
     """Array output at the maximum power point P_solar = η_c,a η_c,T S_PV I_T [W].
 
-    MODEL.md §5.
+    docs/model.md §5.
 
     Parameters
     ----------
@@ -153,7 +153,7 @@ def solar_power_w(
 ) -> float:
     """Array output at the maximum power point from the irradiance and the flight condition [W].
 
-    MODEL.md §5: :func:`cell_temperature_c`, then :func:`cell_efficiency`, then
+    docs/model.md §5: :func:`cell_temperature_c`, then :func:`cell_efficiency`, then
     :func:`array_power_w`.
 
     Parameters
@@ -178,7 +178,7 @@ def solar_power_w(
 def mppt_loss_w(p_solar_w: float, a_w: float, b: float, c_per_w: float) -> float:
     """MPPT converter loss P_loss = a + b P_solar + c P_solar² [W], 0 when P_solar ≤ 0.
 
-    MODEL.md §5. The loss is charged to the array output (not the net power), the physically
+    docs/model.md §5. The loss is charged to the array output (not the net power), the physically
     consistent reading of the study. The constant term makes the loss exceed the array output at
     very low irradiance; the converter then draws the difference from the battery.
 
@@ -198,7 +198,7 @@ def mppt_loss_w(p_solar_w: float, a_w: float, b: float, c_per_w: float) -> float
 def net_power_w(p_solar_w: float, p_loss_w: float, p_prop_w: float, p_sub_w: float) -> float:
     """Net power at the battery P = P_solar − P_loss − P_P − P_sub [W], > 0 charges.
 
-    MODEL.md §5.
+    docs/model.md §5.
 
     Parameters
     ----------

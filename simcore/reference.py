@@ -2,7 +2,7 @@
 
 This is the oracle for :mod:`simcore.energy` and the speed baseline. It shares with the fast
 engine only the parameter objects (:class:`~simcore.mission.MissionSetup`, the per-run
-:class:`~simcore.draws.RunDraws`) and the pure physics functions; every quantity of MODEL.md
+:class:`~simcore.draws.RunDraws`) and the pure physics functions; every quantity of docs/model.md
 §4–§6 is evaluated at every step from scalars, in the order the model states them.
 """
 

@@ -24,7 +24,7 @@ from pydantic_core import PydanticCustomError
 
 from simcore.data import available
 
-#: Cloud-type presets of MODEL.md §4.2: (k_min,DNI, k_max,DHI).
+#: Cloud-type presets of docs/model.md §4.2: (k_min,DNI, k_max,DHI).
 CLOUD_PRESETS: dict[str, tuple[float, float]] = {
     "near_clear": (0.8, 1.2),
     "light": (0.6, 1.4),
@@ -115,7 +115,7 @@ class Clouds(_Block):
 
     @model_validator(mode="after")
     def _durations(self) -> Clouds:
-        # MODEL.md §4.2: t_i ≥ t_min + Δt so that the transition probability is ≤ 1.
+        # docs/model.md §4.2: t_i ≥ t_min + Δt so that the transition probability is ≤ 1.
         floor_h = (self.min_dwell_min + self.step_min) / 60.0
         for name in ("mean_cloudy_h", "mean_clear_h"):
             if getattr(self, name) < floor_h - 1e-12:

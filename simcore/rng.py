@@ -1,4 +1,4 @@
-"""Counter-based random streams keyed by (seed, run index, stream) — MODEL.md §7.
+"""Counter-based random streams keyed by (seed, run index, stream) — docs/model.md §7.
 
 Every Monte Carlo run draws its numbers from its own streams, so a batch split across any
 number of processes produces bit-identical samples: run ``i`` of seed ``s`` is the same whether
@@ -35,7 +35,7 @@ _INV53 = 1.0 / 9007199254740992.0  # 2⁻⁵³
 class Stream(IntEnum):
     """Independent stream of each random quantity of a run (the layout is part of the model version)."""
 
-    IRRADIANCE = 0  # ξ_b, ξ_d  (MODEL.md §4.1)
+    IRRADIANCE = 0  # ξ_b, ξ_d  (docs/model.md §4.1)
     CLOUD_INITIAL = 1  # initial cloud state (§4.2)
     CLOUD_TRANSITION = 2  # per-step transition draw (§4.2)
     CLOUD_OPAQUE = 3  # ξ₁: opaque or not, per cloudy episode (§4.2)

@@ -1,4 +1,4 @@
-"""Statistics of a Monte Carlo batch (MODEL.md §7): survival function with its band, quantiles, histogram."""
+"""Statistics of a Monte Carlo batch (docs/model.md §7): survival function with its band, quantiles, histogram."""
 
 from __future__ import annotations
 
@@ -10,12 +10,12 @@ from simcore.result import FlightTimeStats, Histogram, Survival
 
 #: Two-sided 95 % standard normal quantile.
 Z95 = 1.959963984540054
-#: Grid of the survival function [min] (MODEL.md §7).
+#: Grid of the survival function [min] (docs/model.md §7).
 SURVIVAL_STEP_MIN = 0.1
 
 
 def wilson_interval(successes: np.ndarray, n: int, z: float = Z95) -> tuple[np.ndarray, np.ndarray]:
-    """Wilson score interval for binomial proportions (pointwise band of MODEL.md §7)."""
+    """Wilson score interval for binomial proportions (pointwise band of docs/model.md §7)."""
     p = np.asarray(successes, dtype=float) / n
     z2 = z * z
     centre = (p + z2 / (2 * n)) / (1 + z2 / n)

@@ -1,6 +1,6 @@
 """Solar geometry: declination, equation of time, apparent solar time and the sun's position.
 
-MODEL.md §4.1. Cooper's (1969) declination and the Spencer (1971) Fourier series for the equation
+docs/model.md §4.1. Cooper's (1969) declination and the Spencer (1971) Fourier series for the equation
 of time, as used by Duffie & Beckman, *Solar Engineering of Thermal Processes*. Both are accurate
 to about 0.5–1° in declination and a fraction of a minute in time; no atmospheric refraction is
 applied (the altitude is geometric). The year is taken as 365 days throughout.
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-#: Days per year in the periodic terms of MODEL.md §4.1.
+#: Days per year in the periodic terms of docs/model.md §4.1.
 DAYS_PER_YEAR = 365.0
 #: Amplitude of Cooper's declination formula [deg].
 DECLINATION_AMPLITUDE_DEG = 23.45
@@ -24,7 +24,7 @@ DEGREES_PER_HOUR = 15.0
 def declination_rad(day_of_year: ArrayLike) -> np.ndarray:
     """Solar declination δ_s = 23.45° sin(360° (284 + n)/365) [rad].
 
-    MODEL.md §4.1 (Cooper 1969).
+    docs/model.md §4.1 (Cooper 1969).
 
     Parameters
     ----------
@@ -38,7 +38,7 @@ def declination_rad(day_of_year: ArrayLike) -> np.ndarray:
 def equation_of_time_min(day_of_year: ArrayLike) -> np.ndarray:
     """Equation of time ET [min], apparent minus mean solar time.
 
-    MODEL.md §4.1 (Spencer 1971 as written by Duffie & Beckman), with B = 360° (n − 1)/365.
+    docs/model.md §4.1 (Spencer 1971 as written by Duffie & Beckman), with B = 360° (n − 1)/365.
     """
     b = 2.0 * np.pi * (np.asarray(day_of_year, dtype=float) - 1.0) / DAYS_PER_YEAR
     return 229.2 * (
@@ -51,7 +51,7 @@ def apparent_solar_time_h(
 ) -> np.ndarray:
     """Apparent solar time AST = LST + ET/60 + (l_local − l_ST)/15 [h].
 
-    MODEL.md §4.1. Longitudes are east positive; ``lst_h`` is local standard time (no daylight saving).
+    docs/model.md §4.1. Longitudes are east positive; ``lst_h`` is local standard time (no daylight saving).
     """
     lst = np.asarray(lst_h, dtype=float)
     offset_deg = np.asarray(longitude_deg, dtype=float) - np.asarray(standard_meridian_deg, dtype=float)
@@ -61,7 +61,7 @@ def apparent_solar_time_h(
 def hour_angle_rad(ast_h: ArrayLike) -> np.ndarray:
     """Hour angle h_s = 15° (AST − 12) [rad], negative before solar noon.
 
-    MODEL.md §4.1. The result is wrapped to [−π, π): equal for every trigonometric use, and it
+    docs/model.md §4.1. The result is wrapped to [−π, π): equal for every trigonometric use, and it
     keeps the afternoon test h_s > 0 of the azimuth right for times given past midnight
     (AST ≥ 24 h) or before it (AST < 0 h).
     """
@@ -78,7 +78,7 @@ def solar_position(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Solar altitude α_e and azimuth α_s (from north, clockwise) [rad].
 
-    MODEL.md §4.1::
+    docs/model.md §4.1::
 
         α_e = asin( sin δ sin L + cos δ cos L cos h_s )
         α_s = acos( (sin δ cos L − cos δ sin L cos h_s) / cos α_e ),  α_s ← 2π − α_s if h_s > 0
@@ -126,7 +126,7 @@ def sunrise_sunset_lst_h(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Sunrise and sunset in local standard time [h], where the altitude of §4.1 crosses 0.
 
-    MODEL.md §4.1 solved for α_e = 0: cos h_0 = −tan δ tan L, AST = 12 ∓ h_0/15°, and
+    docs/model.md §4.1 solved for α_e = 0: cos h_0 = −tan δ tan L, AST = 12 ∓ h_0/15°, and
     LST = AST − ET/60 − (l_local − l_ST)/15 with the day's ET (no refraction, no solar disc, so
     consistent with :func:`solar_position`). Polar cases are handled by clipping cos h_0 to
     [−1, 1]: polar night gives sunrise = sunset = solar noon (a day of zero length), polar day

@@ -1,6 +1,6 @@
 """Air temperature: the Parton–Logan diurnal cycle at the ground and the lapse to flight height.
 
-MODEL.md §4.3 (Parton & Logan 1981, Agric. Meteorol. 23, 205–216). A sinusoid rises from the
+docs/model.md §4.3 (Parton & Logan 1981, Agric. Meteorol. 23, 205–216). A sinusoid rises from the
 daily minimum T_min at t_m to the maximum T_max at t_n and holds until sunset; after sunset the
 temperature decays exponentially toward the next day's minimum, which it reaches at the next t_m.
 """
@@ -33,7 +33,7 @@ def parton_logan_day_c(
 ) -> np.ndarray:
     """Day branch T_a = T_min + (T_max − T_min) sin((π/2)(t − t_m)/(t_n − t_m)) [°C].
 
-    MODEL.md §4.3; valid from t_m to sunset.
+    docs/model.md §4.3; valid from t_m to sunset.
     """
     t = np.asarray(lst_h, dtype=float)
     t_m = np.asarray(t_min_time_h, dtype=float)
@@ -51,7 +51,7 @@ def parton_logan_night_c(
 ) -> np.ndarray:
     """Night branch T_a = (T_min,next − T_ss e^−b + (T_ss − T_min,next) e^(−b n/Z)) / (1 − e^−b) [°C].
 
-    MODEL.md §4.3. Equal to T_ss at n = 0 and to T_min,next at n = Z.
+    docs/model.md §4.3. Equal to T_ss at n = 0 and to T_min,next at n = Z.
 
     Parameters
     ----------
@@ -62,7 +62,7 @@ def parton_logan_night_c(
     t_sunset_c, t_min_next_c : array_like
         Temperature at sunset and the next day's minimum [°C].
     night_decay : array_like
-        b [-] (2.2 in MODEL.md; the climate record holds it).
+        b [-] (2.2 in docs/model.md §4.3; the climate record holds it).
     """
     b = np.asarray(night_decay, dtype=float)
     t_ss = np.asarray(t_sunset_c, dtype=float)
@@ -85,7 +85,7 @@ def ground_air_temperature_c(
 ) -> np.ndarray:
     """Ground air temperature T_a at (day of year, local standard time) [°C].
 
-    MODEL.md §4.3, for times that may cross midnight: ``lst_h`` outside [0, 24) moves to the
+    docs/model.md §4.3, for times that may cross midnight: ``lst_h`` outside [0, 24) moves to the
     neighbouring day. On day d, from t_m to sunset t_ss the day branch with day d's extremes;
     after sunset the night branch from T_ss(d) toward T_min(d + 1), with Z = t_m(d + 1) + 24 − t_ss(d)
     (the night length when t_m is sunrise), so the curve is continuous at sunset and at t_m;
@@ -149,7 +149,7 @@ def ground_air_temperature_c(
 def flight_air_temperature_c(
     ground_c: ArrayLike, altitude_agl_m: ArrayLike, lapse_rate_k_per_m: ArrayLike
 ) -> np.ndarray:
-    """Air temperature at flight height T_air = T_a − γ h_agl [°C]. MODEL.md §4.3."""
+    """Air temperature at flight height T_air = T_a − γ h_agl [°C]. docs/model.md §4.3."""
     return np.asarray(ground_c, dtype=float) - np.asarray(lapse_rate_k_per_m, dtype=float) * np.asarray(
         altitude_agl_m, dtype=float
     )

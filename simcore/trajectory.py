@@ -1,6 +1,6 @@
 """Mission trajectories: the waypoint geometry shared by the quasi-steady and the 6-DoF profiles.
 
-MODEL.md §3. A :class:`Trajectory` is an optional entry path flown once, then a closed loop of
+docs/model.md §3. A :class:`Trajectory` is an optional entry path flown once, then a closed loop of
 waypoints flown repeatedly, in north–east metres from the start point, each waypoint with its
 altitude above ground. Turns are flown *by* the waypoints (the path cuts the corner tangentially);
 :func:`turn_maneuver` gives the geometry of such a coordinated turn at a bank angle, entered and
@@ -52,7 +52,7 @@ def _frozen(values: ArrayLike, shape_tail: tuple[int, ...]) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
-    """An entry path and a closed loop of waypoints (MODEL.md §3).
+    """An entry path and a closed loop of waypoints (docs/model.md §3).
 
     Attributes
     ----------
@@ -156,7 +156,7 @@ def wrap_angle(angle_rad: float) -> float:
 
 @dataclass(frozen=True)
 class TurnManeuver:
-    """A coordinated fly-by turn: roll in at a constant rate, hold the bank, roll out (MODEL.md §3).
+    """A coordinated fly-by turn: roll in at a constant rate, hold the bank, roll out (docs/model.md §3).
 
     Time histories start on the arrival leg and end on the departure leg, in a frame with x along
     the arrival course and y to its right; ``lead_m`` is the distance from the corner at which the
@@ -184,7 +184,7 @@ def turn_radius_m(airspeed_ms: float, bank_rad: float, gravity_ms2: float = G0_M
 def turn_maneuver(
     turn_rad: float, airspeed_ms: float, bank_rad: float, roll_rate_rad_s: float, gravity_ms2: float = G0_MS2
 ) -> TurnManeuver:
-    """Geometry and bank history of a level coordinated turn by ``turn_rad`` (+ right). MODEL.md §3.
+    """Geometry and bank history of a level coordinated turn by ``turn_rad`` (+ right). docs/model.md §3.
 
     The heading rate of a coordinated turn is ψ̇ = g tan φ / V. Rolling at a constant rate p to φ_p
     turns the heading by (g/(V p)) (−ln cos φ_p); if roll-in and roll-out at the full bank already
@@ -301,7 +301,7 @@ def _check_points(points: np.ndarray, field: str, closed: bool) -> None:
 
 
 def from_waypoints(loop_ne: ArrayLike, entry_ne: ArrayLike | None = None, altitude_agl_m: float = 100.0) -> Trajectory:
-    """A user trajectory: a closed loop (north, east) [m], after an optional entry path. MODEL.md §3.
+    """A user trajectory: a closed loop (north, east) [m], after an optional entry path. docs/model.md §3.
 
     Without an entry path the aircraft starts at the first loop waypoint.
     """
@@ -331,7 +331,7 @@ def _diamond_vertices(first_ne: np.ndarray, leg_m: float, first_heading_deg: flo
 
 
 def diamond(entry_leg_m: float = 250.0, leg_m: float = 250.0, altitude_agl_m: float = 100.0) -> Trajectory:
-    """The study's pattern (MODEL.md §3): a straight leg north, a 135° right turn, then a diamond.
+    """The study's pattern (docs/model.md §3): a straight leg north, a 135° right turn, then a diamond.
 
     The diamond is a square rotated 45° to the entry leg, flown clockwise with 90° right turns:
     leg courses 135°, 225°, 315°, 45°. Its first vertex is the end of the entry leg.
@@ -350,7 +350,7 @@ def diamond(entry_leg_m: float = 250.0, leg_m: float = 250.0, altitude_agl_m: fl
 def lawnmower(
     leg_m: float = 400.0, spacing_m: float = 100.0, legs: int = 4, altitude_agl_m: float = 100.0
 ) -> Trajectory:
-    """A lawn-mower search grid (MODEL.md §3): ``legs`` parallel north–south legs ``spacing_m`` apart.
+    """A lawn-mower search grid (docs/model.md §3): ``legs`` parallel north–south legs ``spacing_m`` apart.
 
     The first leg runs north from the start point; the grid steps east; the last point returns to
     the start to close the loop (along the southern edge for an even number of legs).
@@ -382,7 +382,7 @@ def variable_altitude_diamond(
     buffer_m: float = 50.0,
     altitude_agl_m: float = 100.0,
 ) -> Trajectory:
-    """Two diamonds joined by a straight climbing transition (MODEL.md §3).
+    """Two diamonds joined by a straight climbing transition (docs/model.md §3).
 
     After the entry leg and the 135° turn, one loop is: the diamond at the base altitude; from its
     north vertex a straight transition of ``transition_m`` northward, level for ``buffer_m`` after
@@ -438,7 +438,7 @@ def variable_altitude_diamond(
 
 
 def trajectory_for(mission: Mission, bank_rad: float | None = None, roll_rate_rad_s: float | None = None) -> Trajectory:
-    """The trajectory of a request's mission block, checked to be flyable. MODEL.md §3.
+    """The trajectory of a request's mission block, checked to be flyable. docs/model.md §3.
 
     ``bank_rad`` and ``roll_rate_rad_s`` default to the default aircraft's turn performance.
 

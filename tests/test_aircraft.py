@@ -1,4 +1,4 @@
-"""The aircraft record, the drag-polar fit and the propeller model (MODEL.md §1)."""
+"""The aircraft record, the drag-polar fit and the propeller model (docs/model.md §1)."""
 
 from __future__ import annotations
 
@@ -101,7 +101,7 @@ def test_autopilot_angles_are_read_in_degrees(cularis):
         AutopilotGains.from_record(broken)
 
 
-# Propeller: β_p = 0.1397/0.3048 = 0.458333; at J = 0.5 term by term (MODEL.md §1)
+# Propeller: β_p = 0.1397/0.3048 = 0.458333; at J = 0.5 term by term (docs/model.md §1)
 #   C_T = 0.02791 − 0.032715 + 0.054390 + 0.057420 − 0.027779 − 0.05876 + 0.00263 + 0.021401 = 0.044497
 #   C_P = 0.01813 + 0.001715 − 0.028499 + 0.075020 − 0.022890 − 0.030875 + 0.017300 = 0.029901
 # With ρ = 1.2, n = 80 rev/s (4800 rpm) and V = J n D = 12.192 m/s:

@@ -1,4 +1,4 @@
-"""International Standard Atmosphere, troposphere (MODEL.md §4.3)."""
+"""International Standard Atmosphere, troposphere (docs/model.md §4.3)."""
 
 from __future__ import annotations
 

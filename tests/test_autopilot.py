@@ -1,4 +1,4 @@
-"""Cascaded autopilot (MODEL.md §2): pure pursuit, PID/feed-forward/actuator modules, closed-loop modes, tracking."""
+"""Cascaded autopilot (docs/model.md §2): pure pursuit, PID/FF/actuator modules, closed-loop modes, tracking."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Tremblay battery, current filter and CC–CV charger (MODEL.md §5)."""
+"""Tremblay battery, current filter and CC–CV charger (docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ def _constant_current(p: BatteryParams, current_a: float, it0_ah: float, i_star0
 
 
 def test_reference_string_is_the_model_record():
-    # MODEL.md §5: the reference 3S string and our charger defaults.
+    # docs/model.md §5: the reference 3S string and our charger defaults.
     assert dataclasses.astuple(REF)[:10] == (3.195, 12.036, 0.03438, 0.58448, 20.354, 0.037, 12.6, 0.95, 30.0, 1.0)
     assert REF.kp_a_per_v > 0.0 and REF.ki_a_per_vs > 0.0
     assert REF.step_args() == dataclasses.astuple(REF)
@@ -295,7 +295,7 @@ def test_full_pack_accepts_no_charge():
 
 @pytest.mark.parametrize("dt_s", [0.1, 1.0])
 def test_two_strings_at_twice_the_current_behave_like_one(dt_s):
-    # MODEL.md §5 scaling: a 2-string pack under twice the power has twice the current and the same
+    # docs/model.md §5 scaling: a 2-string pack under twice the power has twice the current and the same
     # voltage and SOC history as one string, in discharge and through a CC–CV charge.
     two = REF.scaled(2.0)
     t = dt_s * np.arange(int(1800 / dt_s))

@@ -1,4 +1,4 @@
-"""The calibration anchors of MODEL.md §9, held at the default fidelity with the stored constants."""
+"""The calibration anchors of docs/model.md §9, held at the default fidelity with the stored constants."""
 
 import pytest
 
@@ -29,7 +29,7 @@ def test_best_clear_sky_anchor_45_min_11_s():
     # Anchor 2: 15 June 11:15 LST, clear sky, median irradiance, default design: 45 min 11 s ± 30 s.
     t = best_clear_sky_min(BASE, STORED.subsystem_power_w, STORED.pv_efficiency_product)
     assert abs(t - BEST_CLEAR_SKY_MIN) * 60.0 <= 30.0
-    # the stored product is physically plausible (MODEL.md §9)
+    # the stored product is physically plausible (docs/model.md §9)
     assert 0.15 <= STORED.pv_efficiency_product <= 0.25
 
 

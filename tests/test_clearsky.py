@@ -1,4 +1,4 @@
-"""Clear-sky irradiance, its adjustment and the wing projection (MODEL.md §4.1); the τ climate table."""
+"""Clear-sky irradiance, its adjustment and the wing projection (docs/model.md §4.1); the τ climate table."""
 
 from __future__ import annotations
 
@@ -125,7 +125,7 @@ def test_adjustment_median_clip_and_night() -> None:
 
 
 def _incidence_by_rotation(altitude, azimuth, phi, theta, psi):
-    """cos λ_i from the rotation matrices of MODEL.md §1: wing normal −z_b in NED against the sun vector."""
+    """cos λ_i from the rotation matrices of docs/model.md §1: wing normal −z_b in NED against the sun vector."""
     cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
     rx = np.array([[1, 0, 0], [0, cf, sf], [0, -sf, cf]])
     ry = np.array([[ct, 0, -st], [0, 1, 0], [st, 0, ct]])

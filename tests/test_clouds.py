@@ -1,4 +1,4 @@
-"""Semi-Markov cloud process and irradiance modifiers (MODEL.md §4.2)."""
+"""Semi-Markov cloud process and irradiance modifiers (docs/model.md §4.2)."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ def test_params_from_request_resolve_the_preset() -> None:
     params = CloudParams.from_request(Clouds(preset="heavy", mean_cloudy_h=2.0))
     assert (params.k_dni_min, params.k_dhi_max) == (0.1, 2.2)
     assert params.mean_cloudy_h == 2.0 and params.mean_clear_h == 1.5
-    # Defaults of MODEL.md §4.2: p = Δt/(t_i − t_min) = 10/50 and 10/80; P(clear) = 1.5/2.5.
+    # Defaults of docs/model.md §4.2: p = Δt/(t_i − t_min) = 10/50 and 10/80; P(clear) = 1.5/2.5.
     assert_allclose(DEFAULT.transition_probabilities, (0.2, 0.125))
     assert_allclose(DEFAULT.clear_probability, 0.6)
 

@@ -1,4 +1,4 @@
-"""The decoupled flight profile against the coupled reference (MODEL.md §3): within 1 % on clear sky."""
+"""The decoupled flight profile against the coupled reference (docs/model.md §3): within 1 % on clear sky."""
 
 import pytest
 

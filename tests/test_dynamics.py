@@ -1,4 +1,4 @@
-"""Rigid-body 6-DoF dynamics (MODEL.md §1): equilibrium, conservation laws, gyroscopic sign, glide energy."""
+"""Rigid-body 6-DoF dynamics (docs/model.md §1): equilibrium, conservation laws, gyroscopic sign, glide energy."""
 
 from __future__ import annotations
 
@@ -58,7 +58,7 @@ def _kinetic_energy(states, plant):
 
 
 def _body_to_earth(phi, theta, psi):
-    """R_BEᵀ for Tait–Bryan 3-2-1 angles (MODEL.md §1: R_BE = R_x(φ) R_y(θ) R_z(ψ))."""
+    """R_BEᵀ for Tait–Bryan 3-2-1 angles (docs/model.md §1: R_BE = R_x(φ) R_y(θ) R_z(ψ))."""
     cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
     rx = np.array([[1, 0, 0], [0, cf, sf], [0, -sf, cf]])
     ry = np.array([[ct, 0, -st], [0, 1, 0], [st, 0, ct]])

@@ -1,4 +1,4 @@
-"""The Monte Carlo energy engines (MODEL.md §6–§7): fast vs reference, reproducibility, censoring."""
+"""The Monte Carlo energy engines (docs/model.md §6–§7): fast vs reference, reproducibility, censoring."""
 
 import itertools
 

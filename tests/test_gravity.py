@@ -1,4 +1,4 @@
-"""WGS-84 normal gravity and the latitude update (MODEL.md §4.4)."""
+"""WGS-84 normal gravity and the latitude update (docs/model.md §4.4)."""
 
 from __future__ import annotations
 

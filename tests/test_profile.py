@@ -1,4 +1,4 @@
-"""Flight profiles: the quasi-steady fidelity, the flown sequence and the cache (MODEL.md §3)."""
+"""Flight profiles: the quasi-steady fidelity, the flown sequence and the cache (docs/model.md §3)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The decoupled 6-DoF profile (MODEL.md §3): periodicity, closure, agreement with the continuous flight."""
+"""The decoupled 6-DoF profile (docs/model.md §3): periodicity, closure, agreement with the continuous flight."""
 
 from __future__ import annotations
 

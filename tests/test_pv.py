@@ -1,4 +1,4 @@
-"""PV chain: cell temperature, efficiency, array output, MPPT loss and net power (MODEL.md §5)."""
+"""PV chain: cell temperature, efficiency, array output, MPPT loss and net power (docs/model.md §5)."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ MONO = load_pv()
 
 
 def test_default_record_is_the_model_defaults():
-    # MODEL.md §5, PV defaults (ours).
+    # docs/model.md §5, PV defaults (ours).
     assert dataclasses.astuple(MONO) == (0.22, 0.0041, 25.0, 0.90, 0.2, 0.01, 0.0005)
     assert MONO.replace(eta_ref=0.242).eta_ref == 0.242
     assert MONO.replace(eta_ref=0.242).eta_camber == MONO.eta_camber
@@ -72,7 +72,7 @@ def test_solar_power_by_hand():
 
 def test_array_power_is_pvlib_pvwatts():
     # PVWatts: P = I/1000 · P_dc0 (1 + γ (T_c − T_ref)) with P_dc0 = η_c,a η_ref S_PV · 1000 W m-2 and
-    # γ = −β_ref is the same linear derating as MODEL.md §5.
+    # γ = −β_ref is the same linear derating as docs/model.md §5.
     area = 0.126
     irradiance = np.array([50.0, 300.0, 700.0, 1000.0])
     t_cell = np.array([0.0, 20.0, 40.0, 60.0])

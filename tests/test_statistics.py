@@ -1,4 +1,4 @@
-"""Batch statistics of MODEL.md §7: survival function, Wilson band, success probability, histogram."""
+"""Batch statistics of docs/model.md §7: survival function, Wilson band, success probability, histogram."""
 
 import numpy as np
 import pytest

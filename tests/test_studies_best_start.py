@@ -1,4 +1,4 @@
-"""Mission-start optimisation (MODEL.md §8, §9) and its common random numbers."""
+"""Mission-start optimisation (docs/model.md §8, §9) and its common random numbers."""
 
 import numpy as np
 import pytest
@@ -14,7 +14,7 @@ CLEAR_MEDIAN = JUNE_15.with_overrides(clouds={"enabled": False}, irradiance={"si
 
 
 def test_best_start_of_15_june_is_11_15_with_the_anchor_flight():
-    # MODEL.md §9: default design, clear sky, median irradiance: the best start of 15 June comes out
+    # docs/model.md §9: default design, clear sky, median irradiance: the best start of 15 June comes out
     # within ±15 min of 11:15 LST, and its flight is the calibrated 45 min 11 s (± 30 s).
     answer = best_start(CLEAR_MEDIAN)
     assert abs(hhmm_to_hours(answer["best_start_lst"]) - hhmm_to_hours("11:15")) <= 0.25

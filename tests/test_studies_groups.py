@@ -1,4 +1,4 @@
-"""The study groups of MODEL.md §8 as work units: what they vary, split invariance, their answers."""
+"""The study groups of docs/model.md §8 as work units: what they vary, split invariance, their answers."""
 
 import json
 

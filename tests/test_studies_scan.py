@@ -1,4 +1,4 @@
-"""The batched clear-sky engine of the yearly scan against the Monte Carlo engine (MODEL.md §6, §8)."""
+"""The batched clear-sky engine of the yearly scan against the Monte Carlo engine (docs/model.md §6, §8)."""
 
 import datetime as dt
 
@@ -93,7 +93,7 @@ def test_profile_blocks_repeat_with_the_stated_period():
 
 
 def test_wing_normal_coefficients_reproduce_the_incidence_cosine():
-    # N a + E b + U c with the block's coefficients is the block mean of MODEL.md §4.1's cos λ_i
+    # N a + E b + U c with the block's coefficients is the block mean of docs/model.md §4.1's cos λ_i
     # (clearsky.incidence_cosine) for any sun direction: it is linear in the sun's components.
     setup = setup_for(DEFAULT)
     blocks = profile_blocks(setup)

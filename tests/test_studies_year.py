@@ -1,4 +1,4 @@
-"""The clear-sky yearly scan (MODEL.md §8): structure, consistency, split invariance, the year's maximum."""
+"""The clear-sky yearly scan (docs/model.md §8): structure, consistency, split invariance, the year's maximum."""
 
 import datetime as dt
 
@@ -76,7 +76,7 @@ def test_noon_records_fly_the_solar_noon_start():
 
 @pytest.mark.slow
 def test_full_year_maximum_falls_in_june_at_the_anchor():
-    # MODEL.md §9 anchor 2 seen by the whole scan: the year's best clear-sky flight of the default
+    # docs/model.md §9 anchor 2 seen by the whole scan: the year's best clear-sky flight of the default
     # design (median model) is in June, about 45 min 11 s, starting near 11:15.
     answer = year_scan(DEFAULT)
     best = answer["best"]

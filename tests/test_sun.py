@@ -1,4 +1,4 @@
-"""Solar geometry (MODEL.md §4.1): hand-derived pins and cross-checks against pvlib."""
+"""Solar geometry (docs/model.md §4.1): hand-derived pins and cross-checks against pvlib."""
 
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ def test_equation_of_time_pins() -> None:
 
 
 def test_equation_of_time_close_to_spencer_in_pvlib() -> None:
-    # pvlib prints Spencer's original 0.0000075 and 0.040849 where MODEL.md (Duffie & Beckman) has
+    # pvlib prints Spencer's original 0.0000075 and 0.040849 where docs/model.md (Duffie & Beckman) has
     # 0.000075 and 0.04089: at most 229.2 · (0.0000675 + 0.000041) ≈ 0.025 min apart.
     days = np.arange(1, 366)
     assert_allclose(sun.equation_of_time_min(days), pvlib.solarposition.equation_of_time_spencer71(days), atol=0.03)

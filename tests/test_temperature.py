@@ -1,4 +1,4 @@
-"""Parton–Logan air temperature and the climate's daily extremes (MODEL.md §4.3)."""
+"""Parton–Logan air temperature and the climate's daily extremes (docs/model.md §4.3)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Trajectory geometry and its validation (MODEL.md §3)."""
+"""Trajectory geometry and its validation (docs/model.md §3)."""
 
 from __future__ import annotations
 

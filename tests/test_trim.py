@@ -1,4 +1,4 @@
-"""Trim of steady symmetric flight (MODEL.md §1)."""
+"""Trim of steady symmetric flight (docs/model.md §1)."""
 
 from __future__ import annotations
 

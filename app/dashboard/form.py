@@ -326,5 +326,5 @@ def location_presets() -> list[dict[str, Any]]:
 
 
 def cloud_presets() -> dict[str, dict[str, float]]:
-    """Cloud type → its irradiance modifiers (MODEL.md §4.2), shown beside the choice."""
+    """Cloud type → its irradiance modifiers (docs/model.md §4.2), shown beside the choice."""
     return {name: {"k_dni_min": k_dni, "k_dhi_max": k_dhi} for name, (k_dni, k_dhi) in CLOUD_PRESETS.items()}

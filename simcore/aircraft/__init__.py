@@ -1,1 +1,1 @@
-"""The aircraft: its record, aerodynamics, propulsion, trim and 6-DoF dynamics (MODEL.md §1)."""
+"""The aircraft: its record, aerodynamics, propulsion, trim and 6-DoF dynamics (docs/model.md §1)."""

@@ -1,6 +1,6 @@
 """Aerodynamic forces and moments in body axes from the stability-axis derivative model.
 
-MODEL.md §1. The coefficients are linear in the flow angles, the non-dimensional rates
+docs/model.md §1. The coefficients are linear in the flow angles, the non-dimensional rates
 p* = p b/(2V), q* = q c̄/(2V), r* = r b/(2V) and the surface deflections (the drag polar is
 quadratic in α); forces and moments are formed in stability axes and rotated to body axes by α.
 Moments are about the reference point O of the derivatives.
@@ -48,7 +48,7 @@ def derivative_table(aero: AeroDerivatives) -> np.ndarray:
 
 @register_jitable
 def flow_angles(u: float, v: float, w: float) -> tuple[float, float, float]:
-    """Airspeed V = |V_O|, angle of attack α = atan2(w, u) and sideslip β = asin(v/V). MODEL.md §1."""
+    """Airspeed V = |V_O|, angle of attack α = atan2(w, u) and sideslip β = asin(v/V). docs/model.md §1."""
     airspeed = math.sqrt(u * u + v * v + w * w)
     return airspeed, math.atan2(w, u), math.asin(v / airspeed)
 
@@ -72,7 +72,7 @@ def coefficients(
     aileron: float,
     rudder: float,
 ) -> tuple[float, float, float, float, float, float]:
-    """(C_D, C_Y, C_L, C_l, C_m, C_n) of MODEL.md §1 at non-dimensional rates p*, q*, r* and deflections [rad]."""
+    """(C_D, C_Y, C_L, C_l, C_m, C_n) of docs/model.md §1 at non-dimensional rates p*, q*, r* and deflections [rad]."""
     t = table
     c_d = t[DRAG, 0] + alpha * (t[DRAG, 1] + alpha * t[DRAG, 2]) + t[DRAG, 3] * elevator
     c_l = t[LIFT, 0] + t[LIFT, 1] * alpha + t[LIFT, 2] * q_hat + t[LIFT, 3] * elevator
@@ -100,7 +100,7 @@ def body_forces_moments(
     aileron: float,
     rudder: float,
 ) -> tuple[float, float, float, float, float, float]:
-    """Aerodynamic force [N] and moment about O [N m] in body axes, (X, Y, Z, L, M, N). MODEL.md §1.
+    """Aerodynamic force [N] and moment about O [N m] in body axes, (X, Y, Z, L, M, N). docs/model.md §1.
 
     F_a = q̄ S [−C_D, C_Y, −C_L] and M_a = q̄ S [b C_l, c̄ C_m, b C_n] in stability axes, q̄ = ½ρV²,
     rotated to body axes: x_b = x_s cos α − z_s sin α, z_b = x_s sin α + z_s cos α.

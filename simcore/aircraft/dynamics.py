@@ -1,4 +1,4 @@
-"""Rigid-body 6-DoF equations of motion of the aircraft (MODEL.md §1).
+"""Rigid-body 6-DoF equations of motion of the aircraft (docs/model.md §1).
 
 State (body axes through the reference point O, NED navigation frame)::
 
@@ -145,7 +145,7 @@ def environment(plant: Plant, north_m: float, altitude_m: float) -> tuple[float,
 
 @njit(cache=True)
 def propeller(plant: Plant, rho: float, rpm: float, airspeed: float) -> tuple[float, float, int]:
-    """Thrust [N], electrical power P_P [W] and clamp flags (1: C_T, 2: C_P) of the propeller. MODEL.md §1."""
+    """Thrust [N], electrical power P_P [W] and clamp flags (1: C_T, 2: C_P) of the propeller. docs/model.md §1."""
     rev_s = rpm / 60.0
     if rev_s <= 1e-9:
         return 0.0, 0.0, 0
@@ -171,7 +171,7 @@ def _cross(a0: float, a1: float, a2: float, b0: float, b1: float, b2: float) -> 
 
 @njit(cache=True)
 def derivatives(x: np.ndarray, controls: np.ndarray, plant: Plant, out: np.ndarray) -> tuple[float, float, int]:
-    """Write dx/dt into ``out``; return (thrust [N], P_P [W], propeller clamp flags). MODEL.md §1."""
+    """Write dx/dt into ``out``; return (thrust [N], P_P [W], propeller clamp flags). docs/model.md §1."""
     u, v, w, p, q, r = x[0], x[1], x[2], x[3], x[4], x[5]
     phi, theta, psi = x[6], x[7], x[8]
     airspeed = math.sqrt(u * u + v * v + w * w)

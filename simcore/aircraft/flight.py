@@ -1,6 +1,6 @@
 """Closed-loop flight: the 6-DoF aircraft under the cascaded autopilot, and the decoupled profile.
 
-MODEL.md §1–§3. The plant (:mod:`simcore.aircraft.dynamics`) is integrated with the classical
+docs/model.md §1–§3. The plant (:mod:`simcore.aircraft.dynamics`) is integrated with the classical
 Runge–Kutta method at Δt = 1 ms; the autopilot (:mod:`simcore.autopilot.control`) updates once per
 step and holds its commands over it. The whole loop is compiled with numba.
 
@@ -32,7 +32,7 @@ from simcore.atmosphere import RHO0
 from simcore.autopilot import control
 from simcore.trajectory import LOOP_START_FRACTION, Trajectory, wrap_angle
 
-#: Integration step of the 6-DoF simulation [s] (MODEL.md §3).
+#: Integration step of the 6-DoF simulation [s] (docs/model.md §3).
 DT_S = 0.001
 #: Laps flown at most while waiting for the loop to become periodic.
 MAX_LAPS = 12
@@ -358,7 +358,7 @@ class DecoupledFlight:
 
 
 def decoupled_flight(setup: ClosedLoop, dt_s: float, max_laps: int = MAX_LAPS) -> DecoupledFlight:
-    """Fly the initial segment and lap the loop until it is periodic (MODEL.md §3); sample at ``dt_s``."""
+    """Fly the initial segment and lap the loop until it is periodic (docs/model.md §3); sample at ``dt_s``."""
     state = setup.start()
     # Generous bound on the time to the next loop start: twice the whole route, plus a few turns.
     traj = setup.trajectory
@@ -394,7 +394,7 @@ def decoupled_flight(setup: ClosedLoop, dt_s: float, max_laps: int = MAX_LAPS) -
 def continuous_flight(
     setup: ClosedLoop, duration_s: float, dt_s: float, channels: tuple[str, ...] = CHANNELS
 ) -> dict[str, np.ndarray]:
-    """The whole flight without decoupling (the validation reference of MODEL.md §3), sampled every ``dt_s``.
+    """The whole flight without decoupling (the validation reference of docs/model.md §3), sampled every ``dt_s``.
 
     Samples are taken at t = k dt_s exactly (``dt_s`` must be a multiple of the integration step);
     only ``channels`` are kept, which bounds the memory of a long flight.

@@ -1,6 +1,6 @@
 """The aircraft as a typed record: geometry, mass, aerodynamic derivatives, propeller, autopilot.
 
-MODEL.md §1–§2. An aircraft is a TOML record in ``simcore/data/aircraft/<name>.toml`` with a
+docs/model.md §1–§2. An aircraft is a TOML record in ``simcore/data/aircraft/<name>.toml`` with a
 comment per value; :func:`load_aircraft` reads it into frozen dataclasses. The drag polar
 coefficients C_D0, C_D1, C_D2 are not stored in the record: the loader fits them by ordinary least
 squares (:func:`fit_drag_polar`) to the polar table that the record names, so a user can drop in
@@ -50,7 +50,7 @@ class Geometry:
 
 @dataclass(frozen=True)
 class MassProperties:
-    """Mass, inertia about the reference point O and the centre-of-gravity offset (MODEL.md §1).
+    """Mass, inertia about the reference point O and the centre-of-gravity offset (docs/model.md §1).
 
     Attributes
     ----------
@@ -107,7 +107,7 @@ class LateralDerivatives:
 
 @dataclass(frozen=True)
 class DragPolar:
-    """C_D = C_D0 + C_D1 α + C_D2 α² + C_DδE δE, α in radians (MODEL.md §1)."""
+    """C_D = C_D0 + C_D1 α + C_D2 α² + C_DδE δE, α in radians (docs/model.md §1)."""
 
     c0: float
     alpha: float
@@ -117,7 +117,7 @@ class DragPolar:
 
 @dataclass(frozen=True)
 class AeroDerivatives:
-    """The stability-axis aerodynamic model of MODEL.md §1 (all angles and rates in radians).
+    """The stability-axis aerodynamic model of docs/model.md §1 (all angles and rates in radians).
 
     Rates enter non-dimensionally: p* = p b/(2V), q* = q c̄/(2V), r* = r b/(2V). Moments are about the
     reference point O.
@@ -135,7 +135,7 @@ class AeroDerivatives:
 class PropellerRegression:
     """Polynomial C(J, β_p) = c0 + j J + j2 J² + j3 J³ + beta β + beta2 β² + beta3 β³ + beta_j β J + beta_j2 β J².
 
-    MODEL.md §1 (Budinger et al. 2020 regressions for APC-type fixed-pitch propellers).
+    docs/model.md §1 (Budinger et al. 2020 regressions for APC-type fixed-pitch propellers).
     """
 
     c0: float = 0.0
@@ -151,7 +151,7 @@ class PropellerRegression:
 
 @dataclass(frozen=True)
 class Propeller:
-    """Fixed-pitch propeller, its rotor and the motor chain (MODEL.md §1).
+    """Fixed-pitch propeller, its rotor and the motor chain (docs/model.md §1).
 
     Attributes
     ----------
@@ -215,7 +215,7 @@ class TurnPerformance:
 
 @dataclass(frozen=True)
 class Aircraft:
-    """One aircraft record (MODEL.md §1). Built by :func:`load_aircraft`.
+    """One aircraft record (docs/model.md §1). Built by :func:`load_aircraft`.
 
     ``record`` is the parsed data file as read (read-only), for the tables other models own
     (``[calibration]``, PV and battery references).
@@ -238,7 +238,7 @@ class Aircraft:
 
 
 def fit_drag_polar(alpha_rad: ArrayLike, cd: ArrayLike) -> tuple[float, float, float]:
-    """Ordinary least-squares fit of C_D = C_D0 + C_D1 α + C_D2 α² to a polar table. MODEL.md §1.
+    """Ordinary least-squares fit of C_D = C_D0 + C_D1 α + C_D2 α² to a polar table. docs/model.md §1.
 
     Y = X Θ + ε with X_i = [1, α_i, α_i²]; Θ̂ minimises |Y − X Θ|², solved with
     :func:`numpy.linalg.lstsq` (QR/SVD) rather than the normal equations (XᵀX)⁻¹XᵀY, which square
@@ -373,5 +373,5 @@ def aircraft_from_record(name: str, record: Mapping[str, Any], polar_dir: Path) 
 
 
 def load_aircraft(name: str = "cularis") -> Aircraft:
-    """Load the built-in aircraft record ``name`` (``simcore/data/aircraft/<name>.toml``). MODEL.md §1."""
+    """Load the built-in aircraft record ``name`` (``simcore/data/aircraft/<name>.toml``). docs/model.md §1."""
     return aircraft_from_record(name, load_record("aircraft", name), record_path("aircraft", name).parent)

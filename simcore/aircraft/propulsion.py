@@ -1,6 +1,6 @@
 """Fixed-pitch propeller and electric drive: thrust, shaft power and the electrical power drawn.
 
-MODEL.md §1. With n = ω/60 [rev s-1], J = V/(n D) and β_p = k_p/D:
+docs/model.md §1. With n = ω/60 [rev s-1], J = V/(n D) and β_p = k_p/D:
 
     T   = ρ n² D⁴ C_T(J, β_p)
     P_P = ρ n³ D⁵ C_P(J, β_p) / (η_motor η_ESC)
@@ -71,7 +71,7 @@ def unclamped_coefficients(
 def propeller_coefficients(
     J: ArrayLike, beta_p: ArrayLike, prop: Propeller, warnings: list[str] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Thrust and power coefficients C_T(J, β_p), C_P(J, β_p), clamped at ≥ 0. MODEL.md §1.
+    """Thrust and power coefficients C_T(J, β_p), C_P(J, β_p), clamped at ≥ 0. docs/model.md §1.
 
     Parameters
     ----------
@@ -129,7 +129,7 @@ def _coefficients_at(
 def thrust_n(
     rho_kgm3: ArrayLike, rpm: ArrayLike, airspeed_ms: ArrayLike, prop: Propeller, warnings: list[str] | None = None
 ) -> np.ndarray:
-    """Propeller thrust T = ρ n² D⁴ C_T(J, β_p) [N]. MODEL.md §1.
+    """Propeller thrust T = ρ n² D⁴ C_T(J, β_p) [N]. docs/model.md §1.
 
     Parameters
     ----------
@@ -151,7 +151,7 @@ def thrust_n(
 def shaft_power_w(
     rho_kgm3: ArrayLike, rpm: ArrayLike, airspeed_ms: ArrayLike, prop: Propeller, warnings: list[str] | None = None
 ) -> np.ndarray:
-    """Mechanical power absorbed by the propeller ρ n³ D⁵ C_P(J, β_p) [W]. MODEL.md §1."""
+    """Mechanical power absorbed by the propeller ρ n³ D⁵ C_P(J, β_p) [W]. docs/model.md §1."""
     rev_s, _, c_p = _coefficients_at(rho_kgm3, rpm, airspeed_ms, prop, warnings)
     return np.asarray(rho_kgm3, dtype=float) * rev_s**3 * prop.diameter_m**5 * c_p
 
@@ -165,5 +165,5 @@ def electrical_power_w(
     eta_esc: float,
     warnings: list[str] | None = None,
 ) -> np.ndarray:
-    """Electrical power drawn by the propulsion P_P = ρ n³ D⁵ C_P / (η_motor η_ESC) [W]. MODEL.md §1."""
+    """Electrical power drawn by the propulsion P_P = ρ n³ D⁵ C_P / (η_motor η_ESC) [W]. docs/model.md §1."""
     return shaft_power_w(rho_kgm3, rpm, airspeed_ms, prop, warnings) / (eta_motor * eta_esc)

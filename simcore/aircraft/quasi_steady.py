@@ -1,6 +1,6 @@
 """Quasi-steady flight along a trajectory: trimmed straight legs and coordinated turns.
 
-The fast fidelity of MODEL.md §3 ("quasi_steady"): the aircraft is a point mass in a sequence of
+The fast fidelity of docs/model.md §3 ("quasi_steady"): the aircraft is a point mass in a sequence of
 trimmed equilibria at the mission airspeed. On a straight leg it is trimmed level, or at the
 leg's climb angle (a descent steeper than the engine-off glide is flown engine-off, P_P = 0).
 A turn by a waypoint is the :func:`~simcore.trajectory.turn_maneuver` (bank held at the

@@ -1,6 +1,6 @@
 """Trim: steady, straight, symmetric flight at a given airspeed and altitude.
 
-MODEL.md §1. Longitudinal equations only, with the gyroscopic moment zero (Ω = 0). The unknowns
+docs/model.md §1. Longitudinal equations only, with the gyroscopic moment zero (Ω = 0). The unknowns
 are the elevator δE₀, the engine speed ω₀ [rpm] and the pitch angle θ₀; the residuals are the
 body X-force, Z-force and the pitching moment about O (aerodynamic, thrust r_T × F_T and
 gravity r_C × F_g), solved by Levenberg–Marquardt (``scipy.optimize.least_squares(method="lm")``).
@@ -35,7 +35,7 @@ class TrimError(RuntimeError):
 
 @dataclass(frozen=True)
 class TrimResult:
-    """A trimmed flight condition (MODEL.md §1).
+    """A trimmed flight condition (docs/model.md §1).
 
     Attributes
     ----------
@@ -193,7 +193,7 @@ def trim(
     load_factor: float = 1.0,
     flight_path_rad: float = 0.0,
 ) -> TrimResult:
-    """Trim the aircraft in steady symmetric flight. MODEL.md §1.
+    """Trim the aircraft in steady symmetric flight. docs/model.md §1.
 
     Parameters
     ----------
@@ -227,5 +227,5 @@ def glide(
     latitude_deg: float = 52.2297,
     load_factor: float = 1.0,
 ) -> TrimResult:
-    """Engine-off steady glide at ``airspeed_ms``: unknowns δE, θ and the glide angle γ (ω = 0). MODEL.md §1."""
+    """Engine-off steady glide at ``airspeed_ms``: unknowns δE, θ and the glide angle γ (ω = 0). docs/model.md §1."""
     return _solve(aircraft, airspeed_ms, altitude_msl_m, latitude_deg, load_factor, None)

@@ -1,1 +1,1 @@
-"""The cascaded autopilot: pure-pursuit guidance, PID cascades and actuators (MODEL.md §2)."""
+"""The cascaded autopilot: pure-pursuit guidance, PID cascades and actuators (docs/model.md §2)."""

@@ -1,4 +1,4 @@
-"""The cascaded autopilot (MODEL.md §2), one discrete update per integration step.
+"""The cascaded autopilot (docs/model.md §2), one discrete update per integration step.
 
 Loops, outer to inner:
 

@@ -1,4 +1,4 @@
-"""Autopilot parameters: guidance, the PID modules of the cascades and the actuators (MODEL.md §2).
+"""Autopilot parameters: guidance, the PID modules of the cascades and the actuators (docs/model.md §2).
 
 They are read from the ``[autopilot]`` tables of the aircraft record.
 """
@@ -88,7 +88,7 @@ class PursuitGains:
 
 @dataclass(frozen=True)
 class AutopilotGains:
-    """All parameters of the cascaded autopilot (MODEL.md §2); angles in radians."""
+    """All parameters of the cascaded autopilot (docs/model.md §2); angles in radians."""
 
     pursuit: PursuitGains
     heading: PIDGains

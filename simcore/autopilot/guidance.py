@@ -1,4 +1,4 @@
-"""Pure-pursuit waypoint guidance (MODEL.md §2).
+"""Pure-pursuit waypoint guidance (docs/model.md §2).
 
 The aircraft at P follows the segment from S to E. The look-ahead point R = S + ξ_R r_SE lies on
 the segment's line at distance L₁ from P:

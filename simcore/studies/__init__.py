@@ -1,4 +1,4 @@
-"""Studies over many missions (MODEL.md §8): start-time optimisation, yearly scans, the study groups.
+"""Studies over many missions (docs/model.md §8): start-time optimisation, yearly scans, the study groups.
 
 - :func:`best_start` — for one date and design, the start time with the longest clear-sky flight
   or the highest success probability under clouds (common random numbers across starts);

@@ -1,4 +1,4 @@
-"""Mission-start optimisation (MODEL.md §8): at what start time is the flight longest, or most likely to last?
+"""Mission-start optimisation (docs/model.md §8): at what start time is the flight longest, or most likely to last?
 
 For the request's date, every start time on the step's clock grid from sunrise to sunset is
 flown with the Monte Carlo engine (:func:`simcore.montecarlo.simulate_runs`). Clear sky: the

@@ -1,6 +1,6 @@
 """Batched clear-sky flights at many (day, start time, σ-shift) instances — the yearly scan's engine.
 
-MODEL.md §4.1, §5, §6, §8. A yearly scan flies the same deterministic clear-sky mission hundreds
+docs/model.md §4.1, §5, §6, §8. A yearly scan flies the same deterministic clear-sky mission hundreds
 of thousands of times, differing only in the day, the start time and the deterministic bias
 ν = ν₀ + α_σ σ. Calling the Monte Carlo engine once per instance would recompute the wing
 environment every time; this engine instead splits the environment into
@@ -21,7 +21,7 @@ environment: they change only the additive bias.
 Agreement with :func:`simcore.montecarlo.simulate_runs` (the fast engine, 1 s step). The wing
 projection uses the block-mean wing normal instead of the mean of the per-sample projections
 (equal unless the sun crosses the wing plane within one second), the sun and the clear sky are
-interpolated from a 60 s table, and the latitude update of MODEL.md §4.4 rotates the tabulated
+interpolated from a 60 s table, and the latitude update of docs/model.md §4.4 rotates the tabulated
 sun direction (exact for the direction; the clear-sky DNI/DHI keep the site's latitude, a change
 below 0.1 W m-2 for the few hundred metres flown). The tests hold the flight times within 0.2 %
 of the fast engine.
@@ -59,7 +59,7 @@ _NORMAL_N, _NORMAL_E, _NORMAL_U, _COS_DLAT, _SIN_DLAT, _AIRSPEED, _PROP, _HEIGHT
 
 @dataclass(frozen=True)
 class ProfileBlocks:
-    """The flight profile as block means over the energy step (MODEL.md §3, §6).
+    """The flight profile as block means over the energy step (docs/model.md §3, §6).
 
     Block ``k`` covers mission time ``[k Δt, (k + 1) Δt)``. Blocks ``k ≥ first_periodic`` repeat
     with period ``period`` (a whole number of loops that is also a whole number of steps), so
@@ -90,7 +90,7 @@ def profile_blocks(setup: MissionSetup, energy_step_s: float = ENERGY_STEP_S) ->
     lat0 = np.radians(setup.latitude_deg)
     dlat = latitude_after_north_rad(lat0, s["north_m"]) - lat0
     columns = [
-        -(sf * sp + cf * st * cp),  # coefficient of cos α_e cos α_s in cos λ_i (MODEL.md §4.1)
+        -(sf * sp + cf * st * cp),  # coefficient of cos α_e cos α_s in cos λ_i (docs/model.md §4.1)
         sf * cp - cf * st * sp,  # of cos α_e sin α_s
         cf * ct,  # of sin α_e; also cos λ_t
         np.cos(dlat),
@@ -131,7 +131,7 @@ def sky_table(setup: MissionSetup, dates: Sequence[dt.date], span_s: float, step
     """Tables for missions starting on ``dates`` and lasting up to ``span_s`` (the longest mission).
 
     Each covers its day from 00:00 LST to 24:00 plus ``span_s``, computed with the model functions
-    the fast engine uses, at the site's latitude (MODEL.md §4.1, §4.3); days of year follow the
+    the fast engine uses, at the site's latitude (docs/model.md §4.1, §4.3); days of year follow the
     calendar, so a mission may cross midnight or the year.
     """
     dates = tuple(dates)
@@ -186,13 +186,13 @@ def _fly(
             # Mission-time part: the block means of the profile.
             b = k if k < first_periodic else first_periodic + (k - first_periodic) % period
             block = blocks[b]
-            # The latitude reached by flying north turns the local vertical about the east axis (MODEL.md §4.4).
+            # The latitude reached by flying north turns the local vertical about the east axis (docs/model.md §4.4).
             up = sun_u * block[_COS_DLAT] + sun_n * block[_SIN_DLAT]
             north = sun_n * block[_COS_DLAT] - sun_u * block[_SIN_DLAT]
             f_dni = 0.0
             f_dhi = 0.0
             if up > 0.0:
-                # Wing projection and Briegleb albedo (MODEL.md §4.1, as clearsky.wing_irradiance_factors).
+                # Wing projection and Briegleb albedo (docs/model.md §4.1, as clearsky.wing_irradiance_factors).
                 cos_incidence = north * block[_NORMAL_N] + sun_e * block[_NORMAL_E] + up * block[_NORMAL_U]
                 sin2_half = 0.5 * (1.0 - block[_NORMAL_U])  # sin²(λ_t/2), cos λ_t = cφ cθ
                 albedo = albedo0 * (1.0 + roughness) / (1.0 + 2.0 * roughness * up)
@@ -242,7 +242,7 @@ def fly_clear_sky(
 ) -> ScanFlights:
     """Clear-sky flight times of instances ``(dates[i], start_lst_h[i])`` at every σ-shift α_σ.
 
-    MODEL.md §4.1, §8: the bias is ν₀ + α_σ σ for DNI and DHI with the request's ν₀ and σ, no
+    docs/model.md §4.1, §8: the bias is ν₀ + α_σ σ for DNI and DHI with the request's ν₀ and σ, no
     random draw; clouds, irradiance draws and uncertainty multipliers of the request do not
     apply. ``sky`` and ``blocks`` may be passed in to share them between calls; ``sky`` must
     cover every instance's mission (:func:`sky_table`).

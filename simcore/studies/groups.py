@@ -1,4 +1,4 @@
-"""The study groups of MODEL.md §8 as shardable work: ``units`` → ``compute`` → ``merge``.
+"""The study groups of docs/model.md §8 as shardable work: ``units`` → ``compute`` → ``merge``.
 
 A group is a set of *cases* (a daily Monte Carlo batch of one request, or a clear-sky yearly
 scan of one design); what each group varies is read from ``groups.toml``. To run a group across
@@ -38,7 +38,7 @@ from simcore.studies.year_scan import scan_days, summarize_year
 
 _SPEC_PATH = Path(__file__).with_name("groups.toml")
 
-#: Group names, in the order of MODEL.md §8.
+#: Group names, in the order of docs/model.md §8.
 GROUP_NAMES = (
     "clear-sky-year",
     "realistic-atmosphere",
@@ -220,7 +220,7 @@ def _uncertainty_cases(options: GroupOptions, table: dict[str, Any], field_name:
 
 
 def group_cases(name: str, options: GroupOptions | None = None) -> list[Case]:
-    """The cases of group ``name`` (MODEL.md §8, values from ``groups.toml``)."""
+    """The cases of group ``name`` (docs/model.md §8, values from ``groups.toml``)."""
     _check_group(name)
     options = options or GroupOptions()
     table = spec().get(name, {})

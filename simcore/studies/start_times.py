@@ -1,8 +1,8 @@
-"""Start times of the studies: whole-minute clock times from sunrise to sunset (MODEL.md §8).
+"""Start times of the studies: whole-minute clock times from sunrise to sunset (docs/model.md §8).
 
 Starts lie on the clock grid of the step (with 15 min: …, 11:00, 11:15, …), so every instance of
 a scan is a request the ``simulate`` command can repeat; sunrise and sunset are those of the
-solar geometry of MODEL.md §4.1 (:func:`simcore.sun.sunrise_sunset_lst_h`).
+solar geometry of docs/model.md §4.1 (:func:`simcore.sun.sunrise_sunset_lst_h`).
 """
 
 from __future__ import annotations

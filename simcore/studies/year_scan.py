@@ -1,4 +1,4 @@
-"""The clear-sky yearly scan (MODEL.md §8): every day × every start time from sunrise to sunset × α_σ.
+"""The clear-sky yearly scan (docs/model.md §8): every day × every start time from sunrise to sunset × α_σ.
 
 ``scan_days`` flies the instances of some days (a work unit of a sharded scan) and returns plain
 per-day records; ``summarize_year`` turns the records of all days into the scan's answer
@@ -6,7 +6,7 @@ per-day records; ``summarize_year`` turns the records of all days into the scan'
 by-α_σ maxima (the maximum-flight-time curve and its bands), the share of instances reaching 30,
 35, 40, … min, and the day × start matrix of the heat-map. ``year_scan`` does both for a request.
 
-Every instance is deterministic (clear sky, bias ν₀ + α_σ σ, no draws; MODEL.md §4.1), so the
+Every instance is deterministic (clear sky, bias ν₀ + α_σ σ, no draws; docs/model.md §4.1), so the
 records of any split of the days merge into the same answer.
 """
 
@@ -32,9 +32,9 @@ from simcore.studies.start_times import (
     sunrise_sunset_min,
 )
 
-#: The σ-shifts α_σ of the study's confidence bands (MODEL.md §4.1, §8).
+#: The σ-shifts α_σ of the study's confidence bands (docs/model.md §4.1, §8).
 SIGMA_SHIFTS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
-#: The median model, whose flight times decide the best start and the shares (MODEL.md §4.1).
+#: The median model, whose flight times decide the best start and the shares (docs/model.md §4.1).
 MEDIAN_SHIFT = 0.0
 #: First threshold and spacing of the shares of instances reaching a flight time [min] (INTERFACE.md).
 FRACTION_FROM_MIN = 30
@@ -44,7 +44,7 @@ DAYS_PER_BATCH = 16
 
 
 def scan_request(request: MissionRequest) -> MissionRequest:
-    """The deterministic clear-sky version of a request that a yearly scan flies (MODEL.md §8)."""
+    """The deterministic clear-sky version of a request that a yearly scan flies (docs/model.md §8)."""
     return request.with_overrides(
         clouds={"enabled": False},
         irradiance={"sigma_shift": None},
@@ -228,7 +228,7 @@ def year_scan(
     progress: Callable[[int, int], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
 ) -> dict:
-    """The clear-sky yearly scan of a request's design and site over the year of its date (MODEL.md §8).
+    """The clear-sky yearly scan of a request's design and site over the year of its date (docs/model.md §8).
 
     ``dates`` (default: every ``day_step``-th day of the year) narrows the scan;
     ``progress(days_done, days_total)`` reports between batches of days.

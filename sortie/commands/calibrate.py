@@ -1,4 +1,4 @@
-"""``sortie calibrate``: re-derive P_sub and η_c,ref η_c,a from the anchors of MODEL.md §9."""
+"""``sortie calibrate``: re-derive P_sub and η_c,ref η_c,a from the anchors of docs/model.md §9."""
 
 from __future__ import annotations
 

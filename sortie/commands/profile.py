@@ -1,7 +1,7 @@
 """``sortie profile``: the flight profile of a request — a summary, and optionally a Plotly page.
 
 The page shows the track on a map (north–east), and over the initial segment and one loop the
-altitude, the attitude, the airspeed and the propulsion power (MODEL.md §1–§3).
+altitude, the attitude, the airspeed and the propulsion power (docs/model.md §1–§3).
 """
 
 from __future__ import annotations
@@ -116,7 +116,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "profile",
         help="compute (or load) the flight profile of a request",
-        description="The flight profile of a mission request (MODEL.md §3): durations, propulsion power, a plot page.",
+        description=(
+            "The flight profile of a mission request (docs/model.md §3): durations, propulsion power, a plot page."
+        ),
     )
     p.add_argument("request", nargs="?", help="request JSON file, or - for stdin (default: the study's default case)")
     p.add_argument("--html", metavar="OUT.html", help="write a self-contained Plotly page of the profile")

@@ -1,4 +1,4 @@
-"""``sortie reproduce``: run every study group of MODEL.md §8 and write the report.
+"""``sortie reproduce``: run every study group of docs/model.md §8 and write the report.
 
 Into ``--out DIR``: ``report.html`` (every figure, the headline numbers, the time per group; no
 network needed to view it), ``<group>.json`` and the CSV tables of each group, and

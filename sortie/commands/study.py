@@ -1,4 +1,4 @@
-"""``sortie study``: mission-start optimisation, the clear-sky yearly scan and the study groups (MODEL.md §8)."""
+"""``sortie study``: mission-start optimisation, the clear-sky yearly scan and the study groups (docs/model.md §8)."""
 
 from __future__ import annotations
 
@@ -233,7 +233,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = commands.add_parser(
         "run",
         help="a study group of the model by name",
-        description="Run one of the study groups (MODEL.md §8) and print or write its answer.",
+        description="Run one of the study groups (docs/model.md §8) and print or write its answer.",
     )
     p.add_argument("group", choices=GROUP_NAMES, metavar="GROUP", help=f"one of: {', '.join(GROUP_NAMES)}")
     p.add_argument("--out", metavar="DIR", help="write <group>.json and its CSV tables into DIR")

@@ -117,7 +117,7 @@ def test_invalid_values_are_shown_next_to_their_fields(server: Any, new_page: An
     page = new_page(server)
     page.goto("/")
     page.fill("#f-design-solar_coverage", "1.5")
-    # A block-level rule: the message names mean_cloudy_h (MODEL.md §4.2, t₀ ≥ t_min + Δt).
+    # A block-level rule: the message names mean_cloudy_h (docs/model.md §4.2, t₀ ≥ t_min + Δt).
     page.fill("#f-clouds-mean_cloudy_h", "0.2")
     page.click("#advanced summary")
     page.fill("#f-mission-airspeed_ms", "30")

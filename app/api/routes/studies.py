@@ -1,4 +1,4 @@
-"""``/api/v1/studies``: submit, follow, read, list and cancel studies of MODEL.md §8."""
+"""``/api/v1/studies``: submit, follow, read, list and cancel studies of docs/model.md §8."""
 
 from __future__ import annotations
 
