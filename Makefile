@@ -19,11 +19,11 @@ run: install
 	$(VENV)/bin/sortie db upgrade
 	$(VENV)/bin/sortie serve --submit-default-if-empty
 
-test: install
+test: lint
 	$(PY) -m pytest -n 2 --dist loadgroup
 
-test-fast: install
-	$(PY) -m pytest -n 2 -m "not slow"
+test-fast: lint
+	$(PY) -m pytest -n 2 --dist loadgroup -m "not slow"
 
 bench: install
 	$(PY) bench/engine.py

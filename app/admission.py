@@ -1,16 +1,18 @@
-"""What a mission request must pass before it is queued, whoever submits it.
+"""What a job's request must pass before it is queued, whoever submits it.
 
-The API's ``POST /api/v1/missions`` and ``sortie serve --submit-default-if-empty`` both go
-through :func:`admit` and then :meth:`app.queue.MissionQueue.submit` (with its dedupe).
+The API's ``POST /api/v1/missions`` and ``POST /api/v1/studies``, and ``sortie serve
+--submit-default-if-empty``, all go through :func:`admit` and then :meth:`app.queue.JobQueue.submit`
+(with its dedupe).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from app.queue import MissionQueue, Submission
+from app.queue import JobQueue, Submission
 from app.settings import Settings
-from simcore.mission import RequestError, check_request
+from simcore.jobs import JobKind
+from simcore.mission import RequestError
 from simcore.request import MissionRequest
 
 
@@ -25,30 +27,30 @@ class Refused(ValueError):
         self.value = value
 
 
-def admit(request: MissionRequest, settings: Settings) -> None:
-    """Raise :class:`Refused` unless the server accepts ``request``: within its run cap, and flyable."""
-    runs = request.monte_carlo.runs
-    if runs > settings.max_runs_per_request:
-        raise Refused(
-            ("monte_carlo", "runs"),
-            f"Input should be less than or equal to {settings.max_runs_per_request} on this server",
-            kind="less_than_equal",
-            value=runs,
-        )
+def admit(kind: JobKind[Any], request: Any, settings: Settings) -> None:
+    """Raise :class:`Refused` unless the server accepts ``request``: within its run cap, and computable."""
+    for loc, runs in kind.run_counts(request).items():
+        if runs > settings.max_runs_per_request:
+            raise Refused(
+                loc,
+                f"Input should be less than or equal to {settings.max_runs_per_request} on this server",
+                kind="less_than_equal",
+                value=runs,
+            )
     try:
-        check_request(request)
+        kind.check(request)
     except RequestError as err:
         raise Refused(err.loc, err.message) from err
 
 
-def submit_default_if_empty(queue: MissionQueue) -> Submission | None:
+def submit_default_if_empty(queue: JobQueue) -> Submission | None:
     """Submit the study's default case when the database holds no mission at all (``None``: it holds some).
 
     Two servers starting at once on an empty database both submit; the queue's dedupe answers the
     second with the first one's mission, so there is still one.
     """
-    if queue.has_missions():
+    if queue.has_jobs(queue.kinds.of_family("mission")):
         return None
     request = MissionRequest()
-    admit(request, queue.settings)
-    return queue.submit(request)
+    admit(queue.kinds["mission"], request, queue.settings)
+    return queue.submit("mission", request)

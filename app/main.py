@@ -14,9 +14,9 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from app.api.routes import dashboard, health, missions, studies
 from app.db import create_db_engine, upgrade
-from app.queue import MissionQueue
+from app.queue import JobQueue
 from app.settings import Settings, load_settings
-from simcore import MODEL_VERSION
+from simcore import __version__
 
 log = logging.getLogger(__name__)
 
@@ -85,12 +85,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     app = FastAPI(
         title="Sortie",
-        version=MODEL_VERSION,
+        version=__version__,
         summary="Mission feasibility of solar-assisted UAVs: P(still flying after T minutes).",
         lifespan=lifespan,
     )
     app.state.settings = settings
-    app.state.queue = MissionQueue(engine, settings)
+    app.state.queue = JobQueue(engine, settings)
     app.add_exception_handler(Exception, _internal_error)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     if settings.cors_origins:

@@ -1,20 +1,20 @@
-"""Storage schema: jobs (missions and studies), their shards, per-shard samples, results and worker heartbeats.
+"""Storage schema: jobs of any kind, their units, the units' payloads, results and worker heartbeats.
 
-A job's ``kind`` says what it computes: ``mission`` (a Monte Carlo batch, split into shards of
-consecutive runs) or a study of docs/model.md §8 (``best-start``, ``year-scan``, ``group``, split
-into work units: each shard holds one unit's description and, once done, its result JSON).
-Every kind goes through the same claim, lease, retry and cancellation machinery. Jobs and
-shards share one state machine::
+A job's ``kind`` names what it computes (a :class:`simcore.jobs.JobKind` of the registry:
+``mission``, ``best-start``, ``year-scan``, ``group``…); the schema knows nothing of the kinds, so
+a new kind needs no migration. A job is cut into units, each with the kind's JSON ``spec`` and a
+size in runs; workers claim units under leases, and a unit's output (``result`` JSON and an
+optional payload) is written with its ``succeeded`` state. Jobs and units share one state machine::
 
     queued ──▶ running ──▶ succeeded
        │          │ ╲────▶ failed
        │          ▼
-       └──────▶ cancelled        (a shard also goes running ──▶ queued on retry or release)
+       └──────▶ cancelled        (a unit also goes running ──▶ queued on retry or release)
 
-The database enforces what each state implies (CHECK constraints: a running shard holds a
-lease, a finished job has ``finished_at``, a failed mission has its error), and a partial unique
-index admits only one live (queued or running) mission per request hash. The transitions
-themselves are guarded ``UPDATE … WHERE status = …`` statements in :mod:`app.queue`.
+The database enforces what each state implies (CHECK constraints: a running unit holds a lease,
+a finished job has ``finished_at``, a failed job has its error, a succeeded job its summary), and a
+partial unique index admits only one live (queued or running) job per request hash. The
+transitions themselves are guarded ``UPDATE … WHERE status = …`` statements in :mod:`app.queue`.
 """
 
 from __future__ import annotations
@@ -63,25 +63,8 @@ _LIVE = _sql_list(LIVE)
 _TERMINAL = _sql_list(TERMINAL)
 
 
-class JobKind(enum.StrEnum):
-    MISSION = "mission"
-    BEST_START = "best-start"
-    YEAR_SCAN = "year-scan"
-    GROUP = "group"
-
-
-STUDY_KINDS = (JobKind.BEST_START, JobKind.YEAR_SCAN, JobKind.GROUP)
-_KINDS = ", ".join(f"'{k.value}'" for k in JobKind)
-
-
-#: A mission has a success summary exactly when it succeeded, and then all of it; a study never has one.
-SUCCESS_IFF_SUCCEEDED = "(kind = 'mission' AND status = 'succeeded') = (success_probability IS NOT NULL)"
-#: A study's shard holds its work unit; a mission's shard is a plain run range.
-UNIT_IFF_STUDY = "(kind = 'mission') = (unit IS NULL)"
-SUCCESS_COMPLETE = " AND ".join(
-    f"(success_probability IS NULL) = ({column} IS NULL)"
-    for column in ("success_required_duration_min", "success_ci95_low", "success_ci95_high")
-)
+#: A job has a summary (what lists show without reading results) exactly when it succeeded.
+SUMMARY_IFF_SUCCEEDED = "(status = 'succeeded') = (summary IS NOT NULL)"
 
 
 class UTCDateTime(TypeDecorator[dt.datetime]):
@@ -117,20 +100,19 @@ class Base(DeclarativeBase):
     type_annotation_map: ClassVar[dict[Any, Any]] = {dt.datetime: UTCDateTime()}
 
 
-class Mission(Base):
-    """One submitted job; its progress is the sum of its shards' ``runs_done``.
+class Job(Base):
+    """One submitted job of a kind of :mod:`simcore.jobs`; its progress is the sum of its units' ``runs_done``.
 
-    For a mission ``request`` is the MissionRequest and ``runs_total`` its runs; for a study
-    ``request`` is the study body (kind, group, request, options) and ``runs_total`` its number
-    of work units, each of which counts one when done. The ``success_*`` columns repeat a
-    mission's merged ``success`` block, written in the transaction that stores the result, so
-    listing missions never reads whole results.
+    ``request`` is the kind's request as stored (every default filled in), ``runs_total`` the runs
+    of all its units. ``summary`` is the small part of the merged result that lists show (a
+    mission's success probability), written in the transaction that stores the result, so listing
+    jobs never reads whole results.
     """
 
-    __tablename__ = "missions"
+    __tablename__ = "jobs"
 
     id: Mapped[str] = mapped_column(String(32), primary_key=True)
-    kind: Mapped[str] = mapped_column(String(16), server_default=JobKind.MISSION.value)
+    kind: Mapped[str] = mapped_column(String(32))
     request_hash: Mapped[str] = mapped_column(String(80))
     model_version: Mapped[str] = mapped_column(String(80))
     request: Mapped[dict[str, Any]] = mapped_column(JSON)
@@ -141,26 +123,21 @@ class Mission(Base):
     created_at: Mapped[dt.datetime]
     started_at: Mapped[dt.datetime | None]
     finished_at: Mapped[dt.datetime | None]
-    success_required_duration_min: Mapped[float | None] = mapped_column(Float)
-    success_probability: Mapped[float | None] = mapped_column(Float)
-    success_ci95_low: Mapped[float | None] = mapped_column(Float)
-    success_ci95_high: Mapped[float | None] = mapped_column(Float)
+    summary: Mapped[dict[str, Any] | None] = mapped_column(JSON(none_as_null=True))
 
     __table_args__ = (
         CheckConstraint(f"status IN ({_ALL})", name="status"),
-        CheckConstraint(f"kind IN ({_KINDS})", name="kind"),
         CheckConstraint("runs_total >= 1", name="runs_total"),
         CheckConstraint("status IN ('queued', 'cancelled') OR started_at IS NOT NULL", name="started"),
         CheckConstraint(f"(status IN ({_TERMINAL})) = (finished_at IS NOT NULL)", name="finished"),
         CheckConstraint("status != 'failed' OR error IS NOT NULL", name="failure_explained"),
-        CheckConstraint(SUCCESS_IFF_SUCCEEDED, name="success_iff_succeeded"),
-        CheckConstraint(SUCCESS_COMPLETE, name="success_complete"),
-        Index("ix_missions_created", "created_at", "id"),
-        Index("ix_missions_kind_created", "kind", "created_at", "id"),
-        Index("ix_missions_status_created", "status", "created_at", "id"),
-        Index("ix_missions_request_hash", "request_hash", "status"),
+        CheckConstraint(SUMMARY_IFF_SUCCEEDED, name="summary_iff_succeeded"),
+        Index("ix_jobs_created", "created_at", "id"),
+        Index("ix_jobs_kind_created", "kind", "created_at", "id"),
+        Index("ix_jobs_status_created", "status", "created_at", "id"),
+        Index("ix_jobs_request_hash", "request_hash", "status"),
         Index(
-            "uq_missions_live_request_hash",
+            "uq_jobs_live_request_hash",
             "request_hash",
             unique=True,
             postgresql_where=text(f"status IN ({_LIVE})"),
@@ -169,24 +146,22 @@ class Mission(Base):
     )
 
 
-class Shard(Base):
-    """The unit a worker claims under a lease: runs ``[run_start, run_stop)`` of a mission, or one study unit.
+class Unit(Base):
+    """What a worker claims under a lease: one unit of a job, described by ``spec`` (the kind's JSON).
 
-    A study's unit ``number`` has ``run_start = number``, ``run_stop = number + 1`` (it counts
-    one run of progress when done); ``unit`` describes it and ``result`` holds its answer,
-    written in the transaction that marks it succeeded.
+    ``runs`` is its size (progress counts ``runs_done`` of it); ``result`` holds its output's JSON,
+    written in the transaction that marks it succeeded (with its payload, if any). ``kind``
+    repeats the job's, so a claim can pick the kinds a worker computes without a join.
     """
 
-    __tablename__ = "shards"
+    __tablename__ = "units"
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
-    mission_id: Mapped[str] = mapped_column(ForeignKey("missions.id", ondelete="CASCADE"))
-    kind: Mapped[str] = mapped_column(String(16), server_default=JobKind.MISSION.value)
-    unit: Mapped[dict[str, Any] | None] = mapped_column(JSON(none_as_null=True))
-    result: Mapped[dict[str, Any] | None] = mapped_column(JSON(none_as_null=True))
+    job_id: Mapped[str] = mapped_column(ForeignKey("jobs.id", ondelete="CASCADE"))
+    kind: Mapped[str] = mapped_column(String(32))
     number: Mapped[int] = mapped_column(Integer)
-    run_start: Mapped[int] = mapped_column(Integer)
-    run_stop: Mapped[int] = mapped_column(Integer)
+    spec: Mapped[dict[str, Any]] = mapped_column(JSON)
+    runs: Mapped[int] = mapped_column(Integer)
     status: Mapped[str] = mapped_column(String(16), server_default=Status.QUEUED.value)
     attempts: Mapped[int] = mapped_column(Integer, server_default="0")
     available_at: Mapped[dt.datetime]
@@ -199,46 +174,42 @@ class Shard(Base):
     last_error: Mapped[str | None] = mapped_column(Text)
     started_at: Mapped[dt.datetime | None]
     finished_at: Mapped[dt.datetime | None]
+    result: Mapped[dict[str, Any] | None] = mapped_column(JSON(none_as_null=True))
 
     __table_args__ = (
         CheckConstraint(f"status IN ({_ALL})", name="status"),
-        CheckConstraint(f"kind IN ({_KINDS})", name="kind"),
-        CheckConstraint(UNIT_IFF_STUDY, name="unit_iff_study"),
-        CheckConstraint("status != 'succeeded' OR kind = 'mission' OR result IS NOT NULL", name="unit_result"),
-        CheckConstraint("run_start >= 0 AND run_stop > run_start", name="run_range"),
-        CheckConstraint("runs_done >= 0 AND runs_done <= run_stop - run_start", name="runs_done"),
+        CheckConstraint("runs >= 1", name="runs"),
+        CheckConstraint("runs_done >= 0 AND runs_done <= runs", name="runs_done"),
         CheckConstraint("attempts >= 0", name="attempts"),
         CheckConstraint(
             "(status = 'running') = (lease_token IS NOT NULL AND lease_owner IS NOT NULL "
             "AND lease_expires_at IS NOT NULL)",
             name="lease_iff_running",
         ),
-        CheckConstraint("status != 'succeeded' OR runs_done = run_stop - run_start", name="succeeded_complete"),
+        CheckConstraint(
+            "status != 'succeeded' OR (runs_done = runs AND result IS NOT NULL)", name="succeeded_complete"
+        ),
         CheckConstraint(f"(status IN ({_TERMINAL})) = (finished_at IS NOT NULL)", name="finished"),
-        UniqueConstraint("mission_id", "number"),
-        Index("ix_shards_status_available_at", "status", "available_at", "id"),
+        UniqueConstraint("job_id", "number"),
+        Index("ix_units_status_available_at", "status", "available_at", "id"),
     )
 
 
-class Samples(Base):
-    """Per-run outcome of one finished shard: little-endian float64 minutes and one byte per run."""
+class UnitPayload(Base):
+    """The bulk output of one finished unit (a kind's encoding, e.g. per-run samples), stored as given."""
 
-    __tablename__ = "samples"
+    __tablename__ = "unit_payloads"
 
-    shard_id: Mapped[int] = mapped_column(ForeignKey("shards.id", ondelete="CASCADE"), primary_key=True)
-    runs: Mapped[int] = mapped_column(Integer)
-    flight_time_min: Mapped[bytes] = mapped_column(LargeBinary)
-    censored: Mapped[bytes] = mapped_column(LargeBinary)
-
-    __table_args__ = (CheckConstraint("runs >= 1", name="runs"),)
+    unit_id: Mapped[int] = mapped_column(ForeignKey("units.id", ondelete="CASCADE"), primary_key=True)
+    payload: Mapped[bytes] = mapped_column(LargeBinary)
 
 
-class Result(Base):
-    """The merged answer of a succeeded job: a :class:`simcore.result.MissionResult`, or a study's result."""
+class JobResult(Base):
+    """The merged result of a succeeded job (a :class:`simcore.result.MissionResult`, a study's answer…)."""
 
-    __tablename__ = "results"
+    __tablename__ = "job_results"
 
-    mission_id: Mapped[str] = mapped_column(ForeignKey("missions.id", ondelete="CASCADE"), primary_key=True)
+    job_id: Mapped[str] = mapped_column(ForeignKey("jobs.id", ondelete="CASCADE"), primary_key=True)
     result: Mapped[dict[str, Any]] = mapped_column(JSON)
     created_at: Mapped[dt.datetime]
 
@@ -257,8 +228,8 @@ class Worker(Base):
     __table_args__ = (Index("ix_workers_heartbeat_at", "heartbeat_at"),)
 
 
-missions = Mission.__table__
-shards = Shard.__table__
-samples = Samples.__table__
-results = Result.__table__
+jobs = Job.__table__
+units = Unit.__table__
+unit_payloads = UnitPayload.__table__
+job_results = JobResult.__table__
 workers = Worker.__table__

@@ -6,7 +6,7 @@ Validated once at start-up; :func:`load_settings` turns a validation failure int
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationError, field_validator, model_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
@@ -60,6 +60,8 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(1_048_576, ge=1024, le=64 * 1_048_576, description="larger request bodies get 413")
     sqlite_busy_timeout_s: float = Field(30.0, gt=0.0, le=600.0, description="wait for the SQLite write lock")
     migrate_on_start: bool = Field(True, description="apply database migrations when a server or worker starts")
+    log_format: Literal["text", "json"] = Field("text", description="log lines as readable text or as JSON lines")
+    log_level: Literal["DEBUG", "INFO", "WARNING", "ERROR"] = Field("INFO", description="least severe level logged")
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list, description="comma-separated origins allowed by CORS; empty = CORS off"
     )

@@ -9,6 +9,7 @@ call over all runs.
 
 from __future__ import annotations
 
+import io
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -44,6 +45,27 @@ class RunSamples:
 
     def __len__(self) -> int:
         return int(self.flight_time_min.size)
+
+    def to_bytes(self) -> bytes:
+        """The samples as a NumPy ``.npz`` archive (little-endian float64 minutes, one byte per flag)."""
+        buffer = io.BytesIO()
+        np.savez(
+            buffer,
+            start=np.int64(self.start),
+            flight_time_min=np.ascontiguousarray(self.flight_time_min, dtype="<f8"),
+            censored=np.ascontiguousarray(self.censored, dtype=np.bool_),
+        )
+        return buffer.getvalue()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> RunSamples:
+        """The samples :meth:`to_bytes` wrote."""
+        with np.load(io.BytesIO(data), allow_pickle=False) as archive:
+            return cls(
+                start=int(archive["start"]),
+                flight_time_min=archive["flight_time_min"].astype(np.float64),
+                censored=archive["censored"].astype(np.bool_),
+            )
 
 
 def concatenate(parts: Sequence[RunSamples]) -> RunSamples:

@@ -32,7 +32,8 @@ def test_best_start_json_is_the_library_answer(capsys, monkeypatch):
     )
     assert code == 0
     out = json.loads(capsys.readouterr().out)
-    assert out == best_start(MissionRequest.model_validate(CLEAR_JUNE), 120)
+    # The answer of POST /api/v1/studies for the same study: its kind, then the library's answer.
+    assert out == {"kind": "best-start", **best_start(MissionRequest.model_validate(CLEAR_JUNE), 120)}
     assert set(out) >= {"best_start_lst", "flight_time_min", "scan"}
     assert set(out["scan"][0]) >= {"start_lst", "flight_time_min", "success_probability"}
 

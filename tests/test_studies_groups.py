@@ -5,12 +5,13 @@ import json
 import numpy as np
 import pytest
 
+from simcore.jobs import UnitOutput
 from simcore.request import CLOUD_PRESETS, MissionRequest
 from simcore.studies.groups import (
     GROUP_NAMES,
+    GROUPS,
     GroupOptions,
     UnknownGroup,
-    WorkUnit,
     box_statistics,
     compute,
     group_cases,
@@ -68,16 +69,20 @@ def test_a_group_split_across_two_processes_equals_one_process():
         runs=12, step_min=240, day_step=120, base=MissionRequest().with_overrides(mission={"max_duration_h": 1.0})
     )
     whole = run_group("high-coverage", options)
-    split = run_group("high-coverage", options, processes=2, shard_runs=5, shard_days=1)
-    assert len(units("high-coverage", options, 5, 1)) > 2 * len(units("high-coverage", options))
+    split = run_group("high-coverage", options, processes=2, shard_runs=5)
+    assert len(units("high-coverage", options, 5)) > 2 * len(units("high-coverage", options))
     assert whole["realistic"][0]["cases"][-1]["result"]["censored"] > 0
     assert json.dumps(split) == json.dumps(whole)
 
 
 def test_units_travel_as_json_and_merge_in_any_order():
     work = units("cloud-type", QUICK, shard_runs=5)
-    results = [compute(WorkUnit.from_dict(json.loads(json.dumps(u.to_dict())))) for u in work]
-    results = [json.loads(json.dumps(r)) for r in reversed(results)]
+    outputs = [compute("cloud-type", QUICK, json.loads(json.dumps(u.spec))) for u in work]
+    # What a queue stores: the unit and its result as JSON, the payload as bytes.
+    results = [
+        UnitOutput(json.loads(json.dumps(o.unit)), json.loads(json.dumps(o.result)), o.payload)
+        for o in reversed(outputs)
+    ]
     assert merge("cloud-type", results, QUICK) == run_group("cloud-type", QUICK)
     with pytest.raises(ValueError, match=r"the results cover runs \[0, 10\) of 12"):
         merge("cloud-type", results[1:], QUICK)
@@ -127,6 +132,11 @@ def test_survival_families_order_with_the_share_of_clear_sky():
         assert survival[0] == 1.0 and np.all(np.diff(survival) <= 0.0)
 
 
+def test_groups_are_one_registry_in_the_order_of_the_model():
+    assert GROUP_NAMES == tuple(GROUPS) and GROUP_NAMES[0] == "clear-sky-year" and len(GROUP_NAMES) == 9
+    assert all(group.description for group in GROUPS.values())
+
+
 def test_every_group_answers_with_its_figures_data():
     for name in GROUP_NAMES:
         if name in ("high-coverage",):
@@ -141,6 +151,8 @@ def test_every_group_answers_with_its_figures_data():
     designs = run_group("solar-area-battery", QUICK)["designs"]
     assert len(designs) == 12
     for d in designs:
-        # Solar noon in Warsaw is 11:36 LST − ET, ET ∈ [−14.3, +16.4] min: between 11:19 and 11:51.
-        assert "11:19" <= d["year"]["solar_noon"]["start_lst"] <= "11:51"
-        assert len(d["year"]["noon_flight_time_min"]) == 4 and None not in d["year"]["noon_flight_time_min"]
+        # The study's fixed start "at solar noon" is 12:00 LST on every day (docs/model.md §8).
+        assert d["year"]["fixed_start"]["start_lst"] == "12:00"
+        assert len(d["year"]["fixed_flight_time_min"]) == 4 and None not in d["year"]["fixed_flight_time_min"]
+        # The optimised start is never worse than the fixed one.
+        assert d["year"]["optimised"]["flight_time_min"] >= d["year"]["fixed_start"]["flight_time_min"]

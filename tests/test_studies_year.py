@@ -67,11 +67,12 @@ def test_scan_ignores_clouds_and_draws_of_the_request():
     assert scan_days(noisy, date, 120) == scan_days(DEFAULT, date, 120)
 
 
-def test_noon_records_fly_the_solar_noon_start():
-    record = scan_days(DEFAULT, [dt.date(2026, 6, 15)], 60, (0.0,), noon=True)[0]
-    # Solar noon of 15 June in Warsaw: 11:36 LST (AST = 12 h, ET ≈ +0.2 min, 6.0122° east of 15° E).
-    assert record["noon"]["start_min"] == 11 * 60 + 36
-    assert 44.0 < record["noon"]["flight_time_min"] < BEST_CLEAR_SKY_MIN + 0.5
+def test_fixed_start_records_fly_that_start():
+    record = scan_days(DEFAULT, [dt.date(2026, 6, 15)], 60, (0.0,), fixed_start_min=12 * 60)[0]
+    # The study's fixed start is 12:00 LST, which on 15 June is 24 min after Warsaw's solar noon
+    # (11:36 LST): a little short of the day's best flight, which starts at 11:15.
+    assert record["fixed"]["start_min"] == 12 * 60
+    assert 44.0 < record["fixed"]["flight_time_min"] < BEST_CLEAR_SKY_MIN
 
 
 @pytest.mark.slow

@@ -1,1 +1,1 @@
-"""Workers that compute mission shards from the queue, and the supervision of their processes."""
+"""Workers that compute the units of queued jobs, and the supervision of their processes."""

@@ -1,17 +1,19 @@
-"""The worker loop: claim a shard, compute it, store it, repeat.
+"""The worker loop: claim a unit, compute it with its job kind, store its output, repeat.
 
-A mission's shard is computed by the Monte Carlo engine; a study's shard is one work unit of
-:mod:`app.studies`, stored with its result JSON.
+The worker knows no kind in particular: a unit is computed by its kind's
+:meth:`~simcore.jobs.JobKind.compute` (the registry of :mod:`simcore.jobs`) and its output
+stored by the queue, which merges the job when the last unit is in. A worker claims only the
+kinds it has.
 
-While a shard is computed, a heartbeat thread renews its lease and publishes progress. The
-engine polls :meth:`ShardRun.should_stop` between chunks; it answers yes when the lease was
-lost (the mission was cancelled, or the lease expired and the shard went to another worker) or
-when the worker is stopping and its grace period is over, in which case the shard is released
-for another worker rather than counted as a failed attempt.
+While a unit is computed, a heartbeat thread renews its lease and publishes progress. The
+computation polls :meth:`UnitRun.should_stop` between chunks; it answers yes when the lease was
+lost (the job was cancelled, or the lease expired and the unit went to another worker) or when
+the worker is stopping and its grace period is over, in which case the unit is released for
+another worker rather than counted as a failed attempt.
 
 A database outage (server restarting, connections cut, a lock wait timing out) does not end
 the worker: every database step of the loop is retried after ``poll_interval_s · 2**(k-1)``
-seconds, at most ``db_retry_max_s``, until it succeeds or the worker is asked to stop. A shard
+seconds, at most ``db_retry_max_s``, until it succeeds or the worker is asked to stop. A unit
 computed during an outage is stored once the database answers again, unless its lease has
 meanwhile passed to another worker (the write then changes nothing, as for any stale lease).
 """
@@ -30,10 +32,10 @@ from typing import TypeVar
 from sqlalchemy.exc import DBAPIError, InterfaceError, OperationalError, SQLAlchemyError
 
 from app.db import create_db_engine, upgrade
-from app.models import JobKind
-from app.queue import Completion, MissionQueue, ShardLease
+from app.logs import job_fields
+from app.queue import Completion, JobQueue, UnitLease
 from app.settings import Settings
-from simcore import montecarlo
+from simcore.jobs import Cancelled
 
 log = logging.getLogger(__name__)
 
@@ -58,10 +60,10 @@ def describe(err: SQLAlchemyError) -> str:
     return f"{type(cause).__name__}: {lines[0] if lines else ''}"
 
 
-class ShardRun:
-    """The state one shard's computation shares with the heartbeat thread."""
+class UnitRun:
+    """The state one unit's computation shares with the heartbeat thread."""
 
-    def __init__(self, lease: ShardLease, stopping: Callable[[], bool], grace_s: float) -> None:
+    def __init__(self, lease: UnitLease, stopping: Callable[[], bool], grace_s: float) -> None:
         self.lease = lease
         self.runs_done = 0
         self.lost = False
@@ -95,10 +97,10 @@ class Worker:
     ) -> None:
         self.settings = settings
         self.worker_id = worker_id or new_worker_id()
-        self.queue = MissionQueue(create_db_engine(settings), settings)
+        self.queue = JobQueue(create_db_engine(settings), settings)
         self._stop = stop if stop is not None else threading.Event()
         self._interrupted = interrupted
-        self._current: ShardRun | None = None
+        self._current: UnitRun | None = None
         self._finished = threading.Event()
 
     def stopping(self) -> bool:
@@ -106,12 +108,12 @@ class Worker:
         return self._stop.is_set() or self._interrupted()
 
     def run(self) -> None:
-        """Work until asked to stop; the shard in hand is finished within the grace period or released."""
+        """Work until asked to stop; the unit in hand is finished within the grace period or released."""
         if self.retrying("start", self._start) is None:
             return
         heartbeat = threading.Thread(target=self._heartbeat_loop, name="heartbeat", daemon=True)
         heartbeat.start()
-        log.info("worker %s started", self.worker_id)
+        log.info("worker %s started (kinds: %s)", self.worker_id, ", ".join(self.queue.kinds), extra=self._fields)
         try:
             while not self.stopping():
                 leases = self.retrying("claim", self._claim)
@@ -131,7 +133,7 @@ class Worker:
                 # Not waited for: a row left behind is dropped by the next registration after a day.
                 log.warning("could not unregister worker %s: %s", self.worker_id, describe(err))
             self.queue.engine.dispose()
-            log.info("worker %s stopped", self.worker_id)
+            log.info("worker %s stopped", self.worker_id, extra=self._fields)
 
     def _start(self) -> bool:
         if self.settings.migrate_on_start:
@@ -139,9 +141,13 @@ class Worker:
         self.queue.worker_heartbeat(self.worker_id)
         return True
 
-    def _claim(self) -> list[ShardLease]:
+    @property
+    def _fields(self) -> dict[str, str]:
+        return {"worker": self.worker_id}
+
+    def _claim(self) -> list[UnitLease]:
         self.queue.reap_expired()
-        return self.queue.claim(self.worker_id, limit=1, kinds=tuple(JobKind))
+        return self.queue.claim(self.worker_id, limit=1)
 
     def outage_delay_s(self, failures: int) -> float:
         """Wait after the ``failures``-th consecutive failed attempt to reach the database."""
@@ -187,49 +193,47 @@ class Worker:
             self._stop.wait(min(remaining, 0.2))
         return True
 
-    def process(self, lease: ShardLease) -> Completion | None:
-        """Compute one leased shard and record the outcome (``None``: given back or lost)."""
-        run = ShardRun(lease, self.stopping, self.settings.shutdown_grace_s)
+    def process(self, lease: UnitLease) -> Completion | None:
+        """Compute one leased unit and record the outcome (``None``: given back or lost)."""
+        fields = {**job_fields(lease), **self._fields}
+        run = UnitRun(lease, self.stopping, self.settings.shutdown_grace_s)
         self._current = run
         started = time.perf_counter()
         try:
-            if lease.kind is JobKind.MISSION:
-                samples = montecarlo.simulate_runs(
-                    lease.request, lease.run_start, lease.run_stop, progress=run.progress, should_stop=run.should_stop
-                )
-            else:
-                answer = lease.compute_study_unit(should_stop=run.should_stop)
-        except montecarlo.Cancelled:
+            output = self.queue.kinds[lease.kind].compute(
+                lease.request, lease.spec, progress=run.progress, should_stop=run.should_stop
+            )
+        except Cancelled:
             if run.lost:
-                log.info("stopped shard %s of mission %s: its lease is gone", lease.number, lease.mission_id)
+                log.info(
+                    "stopped unit %s of %s %s: its lease is gone", lease.number, lease.kind, lease.job_id, extra=fields
+                )
             else:
                 self._release(lease)
             return None
         except Exception as err:
-            log.exception("shard %s of mission %s failed", lease.number, lease.mission_id)
+            log.exception("unit %s of %s %s failed", lease.number, lease.kind, lease.job_id, extra=fields)
             error = f"{type(err).__name__}: {err}"
-            return self.retrying("record a failed shard", lambda: self.queue.fail(lease, error))
+            return self.retrying("record a failed unit", lambda: self.queue.fail(lease, error))
         finally:
             self._current = None
         compute_s = time.perf_counter() - started
-        if lease.kind is JobKind.MISSION:
-            outcome = self.retrying("store a shard", lambda: self.queue.complete(lease, samples, compute_s=compute_s))
-        else:
-            outcome = self.retrying("store a unit", lambda: self.queue.complete_unit(lease, answer, compute_s))
-        if outcome is Completion.MISSION_DONE:
-            log.info("%s %s succeeded", lease.kind.value, lease.mission_id)
-        elif outcome is Completion.MISSION_FAILED:
-            log.warning("%s %s failed: its units could not be merged", lease.kind.value, lease.mission_id)
+        outcome = self.retrying("store a unit", lambda: self.queue.complete(lease, output, compute_s))
+        if outcome is Completion.JOB_DONE:
+            log.info("%s %s succeeded", lease.kind, lease.job_id, extra=fields)
+        elif outcome is Completion.JOB_FAILED:
+            log.warning("%s %s failed: its units could not be merged", lease.kind, lease.job_id, extra=fields)
         return outcome
 
-    def _release(self, lease: ShardLease) -> None:
+    def _release(self, lease: UnitLease) -> None:
+        fields = {**job_fields(lease), **self._fields}
         try:
             self.queue.release(lease)
         except SQLAlchemyError as err:
-            # Stopping: not waited for. The lease expires and the shard is re-queued as a failed attempt.
-            log.warning("could not release shard %s of mission %s: %s", lease.number, lease.mission_id, describe(err))
+            # Stopping: not waited for. The lease expires and the unit is re-queued as a failed attempt.
+            log.warning("could not release unit %s of %s: %s", lease.number, lease.job_id, describe(err), extra=fields)
             return
-        log.info("released shard %s of mission %s on shutdown", lease.number, lease.mission_id)
+        log.info("released unit %s of %s on shutdown", lease.number, lease.job_id, extra=fields)
 
     def _heartbeat_loop(self) -> None:
         failing = False

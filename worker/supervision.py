@@ -16,6 +16,7 @@ import time
 from multiprocessing.process import BaseProcess
 from typing import Any
 
+from app.logs import configure_logging
 from app.settings import Settings
 from worker.loop import Worker
 
@@ -27,10 +28,6 @@ RESTART_DELAY_S = 5.0
 
 #: Time given to a process past its shutdown grace period before it is killed.
 STOP_MARGIN_S = 10.0
-
-
-def configure_logging() -> None:
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(processName)s %(name)s: %(message)s")
 
 
 class Interruption:
@@ -55,7 +52,7 @@ class Interruption:
 def lower_priority(settings: Settings) -> None:
     """Give this process ``SORTIE_WORKER_NICE`` more niceness, before it starts any thread.
 
-    Workers compute for as long as there are shards; the API answers requests that someone waits
+    Workers compute for as long as there are units; the API answers requests that someone waits
     for. On a host where both compete for the cores (``sortie serve``), the scheduler then serves
     the API first and the workers take every cycle it leaves. Threads inherit the value from the
     thread that starts them (on Linux it is per thread), hence before the first one.
@@ -67,7 +64,7 @@ def lower_priority(settings: Settings) -> None:
 def worker_process_main(settings: Settings) -> None:
     """Entry point of a spawned worker process: it stops on SIGTERM/SIGINT or when its parent disappears."""
     lower_priority(settings)
-    configure_logging()
+    configure_logging(settings.log_format, settings.log_level)
     interruption = Interruption()
     parent = multiprocessing.parent_process()
 
@@ -114,7 +111,7 @@ class Supervisor:
                 self._children[number] = self._spawn(number)
 
     def stop(self) -> None:
-        """Ask every worker to stop, wait for them to finish or release their shards, then reap them."""
+        """Ask every worker to stop, wait for them to finish or release their units, then reap them."""
         self._stop.set()
         if self._monitor.is_alive():
             self._monitor.join()

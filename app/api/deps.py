@@ -12,7 +12,7 @@ from typing import Annotated
 from fastapi import Depends, HTTPException, Request, status
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
-from app.queue import MissionQueue
+from app.queue import JobQueue
 from app.settings import Settings
 
 _bearer = HTTPBearer(auto_error=False, description="one of SORTIE_API_KEYS (only when keys are configured)")
@@ -22,7 +22,7 @@ async def get_settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-async def get_queue(request: Request) -> MissionQueue:
+async def get_queue(request: Request) -> JobQueue:
     return request.app.state.queue
 
 
@@ -46,6 +46,6 @@ async def require_api_key(
         )
 
 
-QueueDep = Annotated[MissionQueue, Depends(get_queue)]
+QueueDep = Annotated[JobQueue, Depends(get_queue)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 WriteAccess = Depends(require_api_key)

@@ -1,4 +1,4 @@
-"""Response models of the REST API (bodies: :class:`simcore.request.MissionRequest`, `app.studies.StudyRequest`)."""
+"""Response models of the REST API (bodies: MissionRequest, StudyRequest)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, Field
 
-from app.queue import MissionView
+from app.queue import JobView
 from simcore.result import Success
 
 StatusName = Literal["queued", "running", "succeeded", "failed", "cancelled"]
@@ -44,7 +44,7 @@ class MissionStatus(BaseModel):
     label: str | None
     request_hash: str
     progress: Progress
-    shards: int = Field(description="units of work the mission was split into")
+    shards: int = Field(description="units of work (shards of consecutive runs) the mission was split into")
     created_at: dt.datetime
     started_at: dt.datetime | None
     finished_at: dt.datetime | None
@@ -56,7 +56,8 @@ class MissionStatus(BaseModel):
     links: MissionLinks
 
     @classmethod
-    def of(cls, view: MissionView) -> MissionStatus:
+    def of(cls, view: JobView) -> MissionStatus:
+        success = (view.summary or {}).get("success")
         return cls(
             id=view.id,
             status=view.status.value,
@@ -65,13 +66,13 @@ class MissionStatus(BaseModel):
             progress=Progress(
                 runs_done=view.runs_done, runs_total=view.runs_total, fraction=view.runs_done / view.runs_total
             ),
-            shards=view.shards_total,
+            shards=view.units_total,
             created_at=view.created_at,
             started_at=view.started_at,
             finished_at=view.finished_at,
             error=view.error,
             request=view.request,
-            success=view.success,
+            success=None if success is None else Success.model_validate(success),
             links=mission_links(view.id),
         )
 
@@ -116,14 +117,16 @@ class StudyAccepted(BaseModel):
 
 
 class StudyProgress(BaseModel):
-    units_done: int = Field(ge=0)
-    units_total: int = Field(ge=1)
-    fraction: float = Field(ge=0.0, le=1.0)
+    units_done: int = Field(ge=0, description="work units finished")
+    units_total: int = Field(ge=1, description="work units the study was split into")
+    runs_done: int = Field(ge=0, description="simulations done, finished units and the progress of running ones")
+    runs_total: int = Field(ge=1, description="simulations of the whole study")
+    fraction: float = Field(ge=0.0, le=1.0, description="runs done / runs total")
 
 
 class StudyStatus(BaseModel):
     id: str
-    kind: Literal["best-start", "year-scan", "group"]
+    kind: str = Field(description="the study kind (as in the request)")
     group: str | None
     status: StatusName
     label: str | None
@@ -137,16 +140,20 @@ class StudyStatus(BaseModel):
     links: StudyLinks
 
     @classmethod
-    def of(cls, view: MissionView) -> StudyStatus:
+    def of(cls, view: JobView) -> StudyStatus:
         return cls(
             id=view.id,
-            kind=view.kind.value,
+            kind=view.kind,
             group=view.request.get("group"),
             status=view.status.value,
             label=view.label,
             request_hash=view.request_hash,
             progress=StudyProgress(
-                units_done=view.runs_done, units_total=view.runs_total, fraction=view.runs_done / view.runs_total
+                units_done=view.units_done,
+                units_total=view.units_total,
+                runs_done=view.runs_done,
+                runs_total=view.runs_total,
+                fraction=view.runs_done / view.runs_total,
             ),
             created_at=view.created_at,
             started_at=view.started_at,

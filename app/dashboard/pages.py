@@ -20,10 +20,10 @@ from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.templating import Jinja2Templates
 
 from app.dashboard.form import cloud_presets, location_presets, mission_form
-from app.studies import StudyOptions
 from simcore import MODEL_VERSION
 from simcore.request import MissionRequest
 from simcore.studies import groups
+from simcore.studies.request import StudyOptions
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 TEMPLATES_DIR = PACKAGE_DIR / "templates"

@@ -10,14 +10,16 @@
 """
 
 from simcore.studies.best_start import best_start
-from simcore.studies.groups import GROUP_NAMES, GroupOptions, WorkUnit, compute, merge, run_group, units
-from simcore.studies.year_scan import SIGMA_SHIFTS, year_scan
+from simcore.studies.groups import GROUP_NAMES, GroupOptions, compute, merge, run_group, units
+from simcore.studies.request import SIGMA_SHIFTS, StudyOptions, StudyRequest
+from simcore.studies.year_scan import year_scan
 
 __all__ = [
     "GROUP_NAMES",
     "SIGMA_SHIFTS",
     "GroupOptions",
-    "WorkUnit",
+    "StudyOptions",
+    "StudyRequest",
     "best_start",
     "compute",
     "merge",

@@ -15,13 +15,17 @@ sampling noise, and the scan can be compared point to point.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
+from simcore.jobs import MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
 from simcore.montecarlo import simulate_runs
 from simcore.request import MissionRequest
 from simcore.statistics import wilson_interval
+from simcore.studies.kinds import StudyKind
+from simcore.studies.request import StudyRequest
 from simcore.studies.start_times import daylight_starts_min, hhmm, sunrise_sunset_min
 
 
@@ -106,3 +110,37 @@ def best_start(
             success_probability=best["success_probability"],
         )
     return out
+
+
+class BestStart(StudyKind):
+    """``best-start``: the start-time scan of the base mission's date, as one unit."""
+
+    name = "best-start"
+    options_used = ("step_min",)
+
+    def run_counts(self, study: StudyRequest) -> dict[tuple[str, ...], int]:
+        return {("request", "monte_carlo", "runs"): study.request.monte_carlo.runs}
+
+    def units(self, study: StudyRequest, limits: UnitLimits) -> list[Unit]:
+        starts, runs = scan_plan(study.request, study.options.step_min)
+        return [Unit({"date": study.request.date.isoformat()}, runs=max(1, len(starts) * runs))]
+
+    def compute(
+        self,
+        study: StudyRequest,
+        unit: Mapping[str, Any],
+        progress: Progress | None = None,
+        should_stop: ShouldStop | None = None,
+    ) -> UnitOutput:
+        def report(done: int, _total: int) -> None:
+            if progress is not None:
+                progress(done)
+
+        return UnitOutput(dict(unit), best_start(study.request, study.options.step_min, report, should_stop))
+
+    def merge(self, study: StudyRequest, outputs: Sequence[UnitOutput], context: MergeContext) -> Merged:
+        (output,) = outputs
+        return Merged({"kind": self.name, **output.result})
+
+
+KIND = BestStart()

@@ -144,11 +144,14 @@ def design_maxima_figure(designs: Sequence[dict[str, Any]], title: str) -> go.Fi
         rows = sorted((d for d in designs if d["battery_capacity_ah"] == capacity), key=lambda d: d["solar_coverage"])
         x = [d["solar_coverage"] for d in rows]
         optimised = [d["year"]["optimised"]["flight_time_min"] for d in rows]
-        noon = [d["year"]["solar_noon"]["flight_time_min"] for d in rows]
+        fixed = [d["year"]["fixed_start"]["flight_time_min"] for d in rows]
+        fixed_lst = rows[0]["year"]["fixed_start"]["start_lst"] if rows else ""
         label = f"Q = {capacity:g} Ah"
         fig.add_trace(go.Scatter(x=x, y=optimised, mode="lines+markers", name=f"{label}, optimised start"))
         fig.add_trace(
-            go.Scatter(x=x, y=noon, mode="lines+markers", line={"dash": "dash"}, name=f"{label}, solar-noon start")
+            go.Scatter(
+                x=x, y=fixed, mode="lines+markers", line={"dash": "dash"}, name=f"{label}, start {fixed_lst} LST"
+            )
         )
     return fig
 
@@ -221,10 +224,10 @@ def headline(results: dict[str, dict[str, Any]]) -> list[tuple[str, str, str]]:
             )
             rows.append((name, f"{case['label']}: P(≥ {s['required_duration_min']:g} min) [95 % CI]; median", value))
     for design in results.get("solar-area-battery", {}).get("designs", []):
-        best, noon = design["year"]["optimised"], design["year"]["solar_noon"]
+        best, fixed = design["year"]["optimised"], design["year"]["fixed_start"]
         value = (
             f"{best['flight_time_min']:.1f} min ({best['date']} {best['start_lst']}); "
-            f"solar-noon start {noon['flight_time_min']:.1f} min ({noon['date']})"
+            f"start {fixed['start_lst']} LST {fixed['flight_time_min']:.1f} min ({fixed['date']})"
         )
         rows.append(("solar-area-battery", f"{design['label']}: yearly maximum clear-sky flight", value))
     for name in ("battery-uncertainty", "pv-uncertainty"):
@@ -354,12 +357,12 @@ def _histogram_table(cases: Sequence[dict[str, Any]]) -> str:
 def _design_year_table(designs: Sequence[dict[str, Any]]) -> str:
     header = ["solar_coverage", "battery_capacity_ah"]
     header += [
-        f"{kind}_{what}" for kind in ("optimised", "noon") for what in ("max_flight_time_min", "date", "start_lst")
+        f"{kind}_{what}" for kind in ("optimised", "fixed") for what in ("max_flight_time_min", "date", "start_lst")
     ]
     rows = []
     for d in designs:
         row = [d["solar_coverage"], d["battery_capacity_ah"]]
-        for kind in ("optimised", "solar_noon"):
+        for kind in ("optimised", "fixed_start"):
             best = d["year"][kind]
             row += [best["flight_time_min"], best["date"], best["start_lst"]]
         rows.append(row)

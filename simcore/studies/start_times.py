@@ -53,12 +53,6 @@ def daylight_starts_min(date: dt.date, location: Location, step_min: int) -> np.
     return np.arange(first, last + 1, step_min, dtype=np.int64)
 
 
-def solar_noon_min(date: dt.date, location: Location) -> int:
-    """Solar noon of ``date`` rounded to the minute [min after 00:00 LST] (midway between sunrise and sunset)."""
-    rise, sets = sunrise_sunset_min(date, location)
-    return int(round(0.5 * (rise + sets)))
-
-
 def hhmm(minutes: float) -> str:
     """Minutes after midnight → ``"HH:MM"`` (rounded to the minute)."""
     total = int(round(minutes)) % MINUTES_PER_DAY

@@ -14,26 +14,27 @@ from __future__ import annotations
 
 import datetime as dt
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
 from simcore import MODEL_VERSION
+from simcore.jobs import MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
 from simcore.mission import MissionSetup
 from simcore.montecarlo import Cancelled, setup_for
-from simcore.request import MissionRequest
+from simcore.request import Location, MissionRequest
 from simcore.studies.clear_sky_scan import ProfileBlocks, fly_clear_sky, profile_blocks, sky_table
+from simcore.studies.kinds import StudyKind
+from simcore.studies.request import SIGMA_SHIFTS, StudyRequest
 from simcore.studies.start_times import (
     dates_of_year,
     day_of_year,
     daylight_starts_min,
     hhmm,
-    solar_noon_min,
     sunrise_sunset_min,
 )
 
-#: The σ-shifts α_σ of the study's confidence bands (docs/model.md §4.1, §8).
-SIGMA_SHIFTS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
 #: The median model, whose flight times decide the best start and the shares (docs/model.md §4.1).
 MEDIAN_SHIFT = 0.0
 #: First threshold and spacing of the shares of instances reaching a flight time [min] (INTERFACE.md).
@@ -59,8 +60,28 @@ def shift_key(shift: float) -> str:
 
 
 def _shifts_with_median(sigma_shifts: Sequence[float]) -> list[float]:
-    shifts = sorted({float(a) + 0.0 for a in sigma_shifts} | {MEDIAN_SHIFT})
-    return shifts
+    return sorted({float(a) + 0.0 for a in sigma_shifts} | {MEDIAN_SHIFT})
+
+
+def day_simulations(date: dt.date, location: Location, step_min: int, sigma_shifts: Sequence[float]) -> int:
+    """Clear-sky flights :func:`scan_days` flies on ``date``: its daylight starts × the α_σ (median included)."""
+    return daylight_starts_min(date, location, step_min).size * len(_shifts_with_median(sigma_shifts))
+
+
+def day_units(
+    dates: Sequence[dt.date], simulations: Sequence[int], max_runs: int, key: dict[str, Any] | None = None
+) -> list[Unit]:
+    """Consecutive days packed into units of at most ``max_runs`` flights (at least one day each)."""
+    units: list[Unit] = []
+    first, total = 0, 0
+    for index, runs in enumerate(simulations):
+        if index > first and total + runs > max_runs:
+            units.append(Unit({**(key or {}), "dates": [d.isoformat() for d in dates[first:index]]}, max(total, 1)))
+            first, total = index, 0
+        total += runs
+    if first < len(dates):
+        units.append(Unit({**(key or {}), "dates": [d.isoformat() for d in dates[first:]]}, max(total, 1)))
+    return units
 
 
 def scan_days(
@@ -68,7 +89,7 @@ def scan_days(
     dates: Sequence[dt.date],
     step_min: int = 15,
     sigma_shifts: Sequence[float] = SIGMA_SHIFTS,
-    noon: bool = False,
+    fixed_start_min: int | None = None,
     progress: Callable[[int], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
 ) -> list[dict]:
@@ -76,9 +97,10 @@ def scan_days(
 
     Each record holds the day, its sunrise and sunset, the start times (minutes after 00:00 LST
     on the ``step_min`` clock grid) and, per α_σ (the median α_σ = 0 always included), the
-    flight time of every start; with ``noon`` also the flight at the solar-noon start (rounded
-    to the minute, median model). ``progress(days_done)`` is called between batches of days;
-    ``should_stop()`` is polled there and raises :class:`~simcore.montecarlo.Cancelled`.
+    flight time of every start; with ``fixed_start_min`` also the flight at that start every day
+    (minutes after 00:00 LST, median model; the study's fixed start is 12:00 LST, docs/model.md §8).
+    ``progress(days_done)`` is called between batches of days; ``should_stop()`` is polled there
+    and raises :class:`~simcore.montecarlo.Cancelled`.
     """
     setup = setup_for(scan_request(request))
     shifts = _shifts_with_median(sigma_shifts)
@@ -91,25 +113,30 @@ def scan_days(
         if should_stop is not None and should_stop():
             raise Cancelled
         batch = dates[first : first + DAYS_PER_BATCH]
-        records.extend(_scan_batch(setup, blocks, batch, step_min, shifts, noon))
+        records.extend(_scan_batch(setup, blocks, batch, step_min, shifts, fixed_start_min))
         if progress is not None:
             progress(len(records))
     return records
 
 
 def _scan_batch(
-    setup: MissionSetup, blocks: ProfileBlocks, dates: list[dt.date], step_min: int, shifts: list[float], noon: bool
+    setup: MissionSetup,
+    blocks: ProfileBlocks,
+    dates: list[dt.date],
+    step_min: int,
+    shifts: list[float],
+    fixed_start_min: int | None,
 ) -> list[dict]:
     location = setup.request.location
     starts = [daylight_starts_min(d, location, step_min) for d in dates]
     inst_dates = [d for d, s in zip(dates, starts, strict=True) for _ in s]
     inst_min = [float(m) for s in starts for m in s]
-    noon_min = [solar_noon_min(d, location) for d in dates] if noon else []
+    fixed = fixed_start_min is not None
     sky = sky_table(setup, dates, setup.max_duration_s)
     flights = fly_clear_sky(setup, inst_dates, np.array(inst_min) / 60.0, shifts, sky, blocks)
-    at_noon = (
-        fly_clear_sky(setup, dates, np.array(noon_min, dtype=float) / 60.0, [MEDIAN_SHIFT], sky, blocks)
-        if noon
+    at_fixed = (
+        fly_clear_sky(setup, dates, np.full(len(dates), fixed_start_min / 60.0), [MEDIAN_SHIFT], sky, blocks)
+        if fixed
         else None
     )
     records = []
@@ -127,11 +154,11 @@ def _scan_batch(
             "flight_time_min": {shift_key(a): flights.flight_time_min[rows, j].tolist() for j, a in enumerate(shifts)},
             "censored": int(np.count_nonzero(flights.censored[rows])),
         }
-        if at_noon is not None:
-            record["noon"] = {
-                "start_min": noon_min[index],
-                "flight_time_min": float(at_noon.flight_time_min[index, 0]),
-                "censored": bool(at_noon.censored[index, 0]),
+        if at_fixed is not None:
+            record["fixed"] = {
+                "start_min": fixed_start_min,
+                "flight_time_min": float(at_fixed.flight_time_min[index, 0]),
+                "censored": bool(at_fixed.censored[index, 0]),
             }
         records.append(record)
     return records
@@ -166,9 +193,9 @@ def summarize_year(records: Sequence[dict], sigma_shifts: Sequence[float], step_
             "sunrise_lst": hhmm(r["sunrise_min"]),
             "sunset_lst": hhmm(r["sunset_min"]),
         }
-        if "noon" in r:
-            day["noon_start_lst"] = hhmm(r["noon"]["start_min"])
-            day["noon_flight_time_min"] = r["noon"]["flight_time_min"]
+        if "fixed" in r:
+            day["fixed_start_lst"] = hhmm(r["fixed"]["start_min"])
+            day["fixed_flight_time_min"] = r["fixed"]["flight_time_min"]
         days.append(day)
         all_median.extend(r["flight_time_min"][median])
 
@@ -246,3 +273,41 @@ def year_scan(
     out = summarize_year(records, sigma_shifts, step_min)
     out["request_hash"] = request.request_hash()
     return out
+
+
+class YearScan(StudyKind):
+    """``year-scan``: the clear-sky yearly scan of the base mission, in units of consecutive days."""
+
+    name = "year-scan"
+    options_used = ("step_min", "day_step", "sigma_shifts")
+
+    def options(self, study: StudyRequest) -> dict[str, Any]:
+        return {**super().options(study), "sigma_shifts": sorted({float(a) + 0.0 for a in study.options.sigma_shifts})}
+
+    def units(self, study: StudyRequest, limits: UnitLimits) -> list[Unit]:
+        options = study.options
+        dates = dates_of_year(study.request.date.year, options.day_step)
+        location = study.request.location
+        runs = [day_simulations(d, location, options.step_min, options.sigma_shifts) for d in dates]
+        return day_units(dates, runs, limits.shard_runs)
+
+    def compute(
+        self,
+        study: StudyRequest,
+        unit: Mapping[str, Any],
+        progress: Progress | None = None,
+        should_stop: ShouldStop | None = None,
+    ) -> UnitOutput:
+        dates = [dt.date.fromisoformat(d) for d in unit["dates"]]
+        options = study.options
+        records = scan_days(study.request, dates, options.step_min, options.sigma_shifts, should_stop=should_stop)
+        return UnitOutput(dict(unit), {"records": records})
+
+    def merge(self, study: StudyRequest, outputs: Sequence[UnitOutput], context: MergeContext) -> Merged:
+        records = [record for output in outputs for record in output.result["records"]]
+        answer = summarize_year(records, study.options.sigma_shifts, study.options.step_min)
+        answer["request_hash"] = study.request.request_hash()
+        return Merged({"kind": self.name, **answer})
+
+
+KIND = YearScan()

@@ -52,9 +52,10 @@ def serve(args: argparse.Namespace) -> int:
 
     from app.admission import Refused, submit_default_if_empty
     from app.db import create_db_engine, upgrade
+    from app.logs import configure_logging
     from app.main import create_app
-    from app.queue import MissionQueue
-    from worker.supervision import Interruption, Supervisor, configure_logging
+    from app.queue import JobQueue
+    from worker.supervision import Interruption, Supervisor
 
     class Server(uvicorn.Server):
         """uvicorn's server, announcing the dashboard's address once it listens."""
@@ -65,7 +66,7 @@ def serve(args: argparse.Namespace) -> int:
                 port = self.servers[0].sockets[0].getsockname()[1]
                 print(f"Sortie is running at {dashboard_url(args.host, port)}", flush=True)
 
-    configure_logging()
+    configure_logging(settings.log_format, settings.log_level)
     if settings.migrate_on_start or args.submit_default_if_empty:
         engine = create_db_engine(settings)
         if settings.migrate_on_start:
@@ -74,16 +75,16 @@ def serve(args: argparse.Namespace) -> int:
             settings = settings.model_copy(update={"migrate_on_start": False})
         if args.submit_default_if_empty:
             try:
-                submission = submit_default_if_empty(MissionQueue(engine, settings))
+                submission = submit_default_if_empty(JobQueue(engine, settings))
             except Refused as err:
                 print(f"sortie serve: the default case is not submitted: {err}", file=sys.stderr)
             else:
                 if submission is not None:
-                    print(f"Submitted the default case as mission {submission.mission.id}", flush=True)
+                    print(f"Submitted the default case as mission {submission.job.id}", flush=True)
         engine.dispose()
     supervisor = Supervisor(settings, settings.workers)
     supervisor.start()
-    server = Server(uvicorn.Config(create_app(settings), host=args.host, port=args.port, log_level="info"))
+    server = Server(uvicorn.Config(create_app(settings), host=args.host, port=args.port, log_config=None))
     # uvicorn handles SIGTERM/SIGINT while it runs and re-raises the signal after its shutdown;
     # these handlers take that re-raise, so the process goes on to stop its workers and exit 0.
     Interruption()
@@ -104,10 +105,11 @@ def work(args: argparse.Namespace) -> int:
     if settings is None:
         return EXIT_CONFIG
 
+    from app.logs import configure_logging
     from worker.loop import Worker
-    from worker.supervision import Interruption, Supervisor, configure_logging, lower_priority
+    from worker.supervision import Interruption, Supervisor, lower_priority
 
-    configure_logging()
+    configure_logging(settings.log_format, settings.log_level)
     interruption = Interruption()
     if args.concurrency == 1:
         # One worker: this process computes (a kill reaches the computation itself).

@@ -11,27 +11,29 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError
 
-from simcore.studies.best_start import best_start
+from simcore.jobs import UnitLimits, run_job
+from simcore.mission import RequestError
 from simcore.studies.groups import GROUP_NAMES, GroupOptions, run_group
 from simcore.studies.report import group_tables, headline
-from simcore.studies.year_scan import SIGMA_SHIFTS, year_scan
-from sortie.commands.requests import EXIT_INVALID, InvalidRequest, load_request
+from simcore.studies.request import SIGMA_SHIFT_MAX, SIGMA_SHIFT_MIN, SIGMA_SHIFTS, STEP_MIN, StudyRequest
+from sortie.commands.requests import EXIT_INVALID, InvalidRequest, describe_validation_error, load_request
 from sortie.commands.simulate import ProgressBar
 
 #: Days listed in the readable summary of a yearly scan (evenly spread over the scanned days).
 SUMMARY_DAYS = 13
-#: Range of a σ-shift α_σ (the request's ``irradiance.sigma_shift``).
-SIGMA_SHIFT_RANGE = (-5.0, 5.0)
+#: Runs per unit of a study computed by a command (the engine's block of runs).
+LOCAL_LIMITS = UnitLimits(shard_runs=20_000)
 
 
 def sigma_shifts_arg(text: str) -> list[float]:
-    """``"-3,-2,-1,0,1,2,3"`` → the σ-shifts, each within :data:`SIGMA_SHIFT_RANGE`."""
+    """``"-3,-2,-1,0,1,2,3"`` → the σ-shifts, each within the range of ``irradiance.sigma_shift``."""
     try:
         shifts = [float(part) for part in text.split(",") if part.strip()]
     except ValueError as err:
         raise argparse.ArgumentTypeError(f"not a comma-separated list of numbers: {text!r}") from err
-    low, high = SIGMA_SHIFT_RANGE
+    low, high = SIGMA_SHIFT_MIN, SIGMA_SHIFT_MAX
     if not shifts or any(not low <= a <= high for a in shifts):
         raise argparse.ArgumentTypeError(f"σ-shifts must be numbers in [{low:g}, {high:g}], got {text!r}")
     return shifts
@@ -118,29 +120,50 @@ def _group_summary(answer: dict[str, Any], seconds: float) -> str:
     return "\n".join(lines)
 
 
+def study_request(kind: str, request: Any, **options: Any) -> StudyRequest:
+    """The study request of a command: the schema of ``POST /api/v1/studies``."""
+    try:
+        return StudyRequest(kind=kind, request=request, options=options)
+    except ValidationError as err:
+        raise InvalidRequest(describe_validation_error(err)) from err
+
+
+def _run_study(args: argparse.Namespace, command: str, study_of: Callable[[], StudyRequest]) -> dict[str, Any] | None:
+    """The study's answer computed here with a progress bar, or ``None`` after explaining why it is invalid.
+
+    The study is checked as the API checks it (:meth:`~simcore.jobs.JobKind.check`) before any work.
+    """
+    progress, close = progress_bar(args, "runs")
+    try:
+        study = study_of()
+        return run_job(study.kind, study, LOCAL_LIMITS, progress=progress)
+    except InvalidRequest as err:
+        print(f"sortie study {command}: {err}", file=sys.stderr)
+    except RequestError as err:
+        print(f"sortie study {command}: invalid request:\n  {'.'.join(err.loc)}: {err.message}", file=sys.stderr)
+    finally:
+        close()
+    return None
+
+
 def run_best_start(args: argparse.Namespace) -> int:
     overrides = {"monte_carlo": {"runs": args.runs}} if args.runs is not None else None
-    try:
-        request = load_request(args.request, overrides)
-    except InvalidRequest as err:
-        print(f"sortie study best-start: {err}", file=sys.stderr)
+    answer = _run_study(
+        args,
+        "best-start",
+        lambda: study_request("best-start", load_request(args.request, overrides), step_min=args.step_min),
+    )
+    if answer is None:
         return EXIT_INVALID
-    progress, close = progress_bar(args, "runs")
-    answer = best_start(request, args.step_min, progress=progress)
-    close()
     _emit(args, answer, _best_start_summary(answer))
     return 0
 
 
 def run_year_scan(args: argparse.Namespace) -> int:
-    try:
-        request = load_request(args.request)
-    except InvalidRequest as err:
-        print(f"sortie study year-scan: {err}", file=sys.stderr)
+    options = {"step_min": args.step_min, "sigma_shifts": args.sigma_shifts, "day_step": args.day_step}
+    answer = _run_study(args, "year-scan", lambda: study_request("year-scan", load_request(args.request), **options))
+    if answer is None:
         return EXIT_INVALID
-    progress, close = progress_bar(args, "days")
-    answer = year_scan(request, args.step_min, args.sigma_shifts, day_step=args.day_step, progress=progress)
-    close()
     _emit(args, answer, _year_summary(answer))
     return 0
 
@@ -174,7 +197,7 @@ def run_group_command(args: argparse.Namespace) -> int:
     except InvalidRequest as err:
         print(f"sortie study run: {err}", file=sys.stderr)
         return EXIT_INVALID
-    progress, close = progress_bar(args, "units")
+    progress, close = progress_bar(args, "runs")
     started = time.perf_counter()
     answer = run_group(args.group, options, processes=args.processes, progress=progress)
     seconds = time.perf_counter() - started
@@ -206,7 +229,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "success probability for required_duration_min (clouds), with common random numbers across starts.",
     )
     p.add_argument("request", nargs="?", help="request JSON file, or - for stdin (default: the default case)")
-    p.add_argument("--step-min", type=positive_int, default=15, help="start-time step [min] (default 15)")
+    p.add_argument(
+        "--step-min", type=positive_int, default=STEP_MIN, help=f"start-time step [min] (default {STEP_MIN})"
+    )
     p.add_argument("--runs", type=positive_int, help="override monte_carlo.runs (runs per start)")
     _common(p)
     p.set_defaults(handler=run_best_start)
@@ -218,7 +243,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "at each σ-shift α_σ (deterministic bias ν₀ + α_σ σ).",
     )
     p.add_argument("request", nargs="?", help="request JSON file, or - for stdin (default: the default case)")
-    p.add_argument("--step-min", type=positive_int, default=15, help="start-time step [min] (default 15)")
+    p.add_argument(
+        "--step-min", type=positive_int, default=STEP_MIN, help=f"start-time step [min] (default {STEP_MIN})"
+    )
     p.add_argument(
         "--sigma-shifts",
         type=sigma_shifts_arg,

@@ -31,8 +31,9 @@ from sqlalchemy import Engine
 
 from app.db import create_db_engine, upgrade
 from app.main import create_app
-from app.queue import MissionQueue
+from app.queue import JobQueue, UnitLease
 from app.settings import Settings
+from simcore.jobs import UnitOutput, registry
 from simcore.request import MissionRequest
 
 POSTGRES_URL = os.environ.get("SORTIE_TEST_POSTGRES_URL", "postgresql://postgres@127.0.0.1:5432/test")
@@ -132,16 +133,16 @@ def clock() -> FakeClock:
 
 
 @pytest.fixture
-def queue(engine: Engine, settings: Settings, clock: FakeClock) -> MissionQueue:
-    return MissionQueue(engine, settings, clock=clock)
+def queue(engine: Engine, settings: Settings, clock: FakeClock) -> JobQueue:
+    return JobQueue(engine, settings, clock=clock)
 
 
 @pytest.fixture
-def make_queue(database_url: str, engine: Engine, clock: FakeClock) -> Callable[..., MissionQueue]:
+def make_queue(database_url: str, engine: Engine, clock: FakeClock) -> Callable[..., JobQueue]:
     """A queue on the test's database with some settings changed (``clock=`` to replace the fake clock)."""
 
-    def make(clock: Callable[[], dt.datetime] = clock, **overrides: Any) -> MissionQueue:
-        return MissionQueue(engine, make_settings(database_url, **overrides), clock=clock)
+    def make(clock: Callable[[], dt.datetime] = clock, **overrides: Any) -> JobQueue:
+        return JobQueue(engine, make_settings(database_url, **overrides), clock=clock)
 
     return make
 
@@ -156,6 +157,11 @@ def small_request(runs: int = 10, seed: int = 1, **fields: Any) -> MissionReques
     """The default case with few runs (clear sky unless clouds are asked for, to keep runs cheap)."""
     fields.setdefault("clouds", {"enabled": False})
     return MissionRequest().with_overrides(monte_carlo={"runs": runs, "seed": seed}, **fields)
+
+
+def compute(lease: UnitLease) -> UnitOutput:
+    """A leased unit's output, computed by its job kind in this process (as a worker computes it)."""
+    return registry()[lease.kind].compute(lease.request, lease.spec)
 
 
 def without_timings(result: dict[str, Any]) -> dict[str, Any]:
@@ -235,7 +241,7 @@ def stop_group(process: subprocess.Popen[bytes], timeout_s: float = 30.0) -> Non
 
 
 def drain(settings: Settings) -> int:
-    """Compute every claimable shard in this process with the real worker code; returns how many."""
+    """Compute every claimable unit in this process with the real worker code; returns how many."""
     from worker.loop import Worker
 
     worker = Worker(settings)

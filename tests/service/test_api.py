@@ -12,7 +12,7 @@ from sqlalchemy import text
 
 from app.db import create_db_engine, downgrade
 from app.main import create_app
-from app.queue import MissionQueue
+from app.queue import JobQueue
 from app.settings import Settings
 from simcore import montecarlo
 from simcore.request import MissionRequest
@@ -170,7 +170,7 @@ def test_healthz_and_readyz(client: TestClient, settings: Settings) -> None:
     assert not_ready.status_code == 503
     assert not_ready.json()["checks"] == {"database": True, "migrations": True, "workers": False}
 
-    queue: MissionQueue = client.app.state.queue
+    queue: JobQueue = client.app.state.queue
     queue.worker_heartbeat("w1")
     ready = client.get("/readyz")
     assert (ready.status_code, ready.json()["status"]) == (200, "ready")
@@ -187,7 +187,7 @@ def test_readyz_wants_a_recent_worker_heartbeat(settings: Settings) -> None:
     with TestClient(create_app(settings)) as client:
         clock = FakeClock()
         clock.now = clock.now.replace(year=2000)  # a heartbeat from long ago
-        MissionQueue(client.app.state.queue.engine, settings, clock=clock).worker_heartbeat("old")
+        JobQueue(client.app.state.queue.engine, settings, clock=clock).worker_heartbeat("old")
         response = client.get("/readyz")
         assert response.status_code == 503
         assert response.json()["checks"]["workers"] is False
@@ -243,13 +243,13 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
 def test_server_errors_are_generic(settings: Settings) -> None:
     with TestClient(create_app(settings), raise_server_exceptions=False) as client:
         with client.app.state.queue.engine.begin() as conn:
-            conn.execute(text("DROP TABLE results"))
-            conn.execute(text("DROP TABLE samples"))
-            conn.execute(text("DROP TABLE shards"))
+            conn.execute(text("DROP TABLE job_results"))
+            conn.execute(text("DROP TABLE unit_payloads"))
+            conn.execute(text("DROP TABLE units"))
         response = client.get(MISSIONS)
     assert response.status_code == 500
     assert response.json() == {"detail": "internal server error"}
-    assert "shards" not in response.text and "Traceback" not in response.text
+    assert "units" not in response.text and "Traceback" not in response.text
 
 
 def test_cors_is_off_unless_origins_are_configured(database_url: str) -> None:

@@ -107,7 +107,8 @@ def test_db_upgrade_creates_the_schema(
     monkeypatch.setenv("SORTIE_DATABASE_URL", url)
     assert main(["db", "upgrade"]) == 0
     assert f"database at revision {head_revision()}" in capsys.readouterr().out
-    assert {"missions", "shards", "samples", "results", "workers"} <= set(inspect(create_engine(url)).get_table_names())
+    tables = set(inspect(create_engine(url)).get_table_names())
+    assert {"jobs", "units", "unit_payloads", "job_results", "workers"} <= tables
 
 
 def test_worker_concurrency_must_be_positive(capsys: pytest.CaptureFixture[str]) -> None:

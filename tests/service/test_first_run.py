@@ -10,7 +10,7 @@ import pytest
 from sqlalchemy import Engine
 
 from app.admission import Refused, submit_default_if_empty
-from app.queue import MissionQueue
+from app.queue import JobQueue
 from app.settings import Settings
 from simcore.request import MissionRequest
 from tests.service.conftest import (
@@ -25,26 +25,26 @@ from tests.service.conftest import (
 
 
 def test_default_is_submitted_only_into_an_empty_database(engine: Engine, settings: Settings) -> None:
-    queue = MissionQueue(engine, settings)
+    queue = JobQueue(engine, settings)
     first = submit_default_if_empty(queue)
     assert first is not None and first.created
-    assert first.mission.request == MissionRequest().model_dump(mode="json")
-    assert first.mission.request_hash == MissionRequest().request_hash()
+    assert first.job.request == MissionRequest().model_dump(mode="json")
+    assert first.job.request_hash == MissionRequest().request_hash()
     assert submit_default_if_empty(queue) is None
-    views, _ = queue.list_missions()
-    assert [view.id for view in views] == [first.mission.id]
+    views, _ = queue.list_jobs(("mission",))
+    assert [view.id for view in views] == [first.job.id]
 
 
 def test_any_mission_counts_as_not_empty(engine: Engine, settings: Settings) -> None:
-    queue = MissionQueue(engine, settings)
-    other = queue.submit(small_request(runs=3)).mission
+    queue = JobQueue(engine, settings)
+    other = queue.submit("mission", small_request(runs=3)).job
     queue.cancel(other.id)
     assert submit_default_if_empty(queue) is None
-    assert [view.id for view in queue.list_missions()[0]] == [other.id]
+    assert [view.id for view in queue.list_jobs(("mission",))[0]] == [other.id]
 
 
 def test_servers_starting_at_once_submit_one_default(engine: Engine, settings: Settings) -> None:
-    queue = MissionQueue(engine, settings)
+    queue = JobQueue(engine, settings)
     barrier = threading.Barrier(4)
     ids: list[str] = []
 
@@ -52,7 +52,7 @@ def test_servers_starting_at_once_submit_one_default(engine: Engine, settings: S
         barrier.wait()
         submission = submit_default_if_empty(queue)
         if submission is not None:
-            ids.append(submission.mission.id)
+            ids.append(submission.job.id)
 
     threads = [threading.Thread(target=start) for _ in range(4)]
     for thread in threads:
@@ -60,14 +60,14 @@ def test_servers_starting_at_once_submit_one_default(engine: Engine, settings: S
     for thread in threads:
         thread.join()
     assert len(set(ids)) == 1  # whoever saw the database empty got the one mission
-    assert len(queue.list_missions()[0]) == 1
+    assert len(queue.list_jobs(("mission",))[0]) == 1
 
 
 def test_default_over_the_servers_run_cap_is_refused(database_url: str, engine: Engine) -> None:
-    queue = MissionQueue(engine, make_settings(database_url, max_runs_per_request=5000))
+    queue = JobQueue(engine, make_settings(database_url, max_runs_per_request=5000))
     with pytest.raises(Refused, match=r"monte_carlo\.runs: .* 5000 on this server"):
         submit_default_if_empty(queue)
-    assert not queue.has_missions()
+    assert not queue.has_jobs(("mission",))
 
 
 @pytest.mark.slow

@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 from alembic.autogenerate import compare_metadata
 from alembic.runtime.migration import MigrationContext
-from sqlalchemy import Engine, func, insert, inspect, select, text
+from sqlalchemy import Engine, column, func, inspect, select, table, text
 
 from app.db import create_db_engine, current_revision, downgrade, head_revision, upgrade
-from app.models import Base, missions, results, samples, shards
-from app.queue import MissionQueue
+from app.models import Base, job_results, jobs, unit_payloads, units
+from app.queue import JobQueue
 from app.settings import Settings
-from tests.service.conftest import drain, make_settings, small_request
+from simcore import montecarlo
+from simcore.jobs.mission import samples_of
+from simcore.studies import StudyRequest
+from tests.service.conftest import drain, make_settings, small_request, without_timings
 
 
 def test_upgraded_schema_equals_the_models(engine: Engine) -> None:
@@ -26,10 +30,10 @@ def test_upgraded_schema_equals_the_models(engine: Engine) -> None:
 def test_check_constraints_and_partial_index_match_the_models(engine: Engine) -> None:
     # Autogenerate compares neither CHECK constraints nor index predicates: compare them directly.
     inspector = inspect(engine)
-    for table in Base.metadata.sorted_tables:
-        declared = {c.name for c in table.constraints if c.__class__.__name__ == "CheckConstraint"}
-        assert {c["name"] for c in inspector.get_check_constraints(table.name)} == declared, table.name
-    (live,) = [ix for ix in inspector.get_indexes("missions") if ix["name"] == "uq_missions_live_request_hash"]
+    for model in Base.metadata.sorted_tables:
+        declared = {c.name for c in model.constraints if c.__class__.__name__ == "CheckConstraint"}
+        assert {c["name"] for c in inspector.get_check_constraints(model.name)} == declared, model.name
+    (live,) = [ix for ix in inspector.get_indexes("jobs") if ix["name"] == "uq_jobs_live_request_hash"]
     assert live["unique"]
     where = live["dialect_options"].get(f"{engine.dialect.name}_where")
     assert "queued" in str(where) and "running" in str(where)
@@ -44,24 +48,29 @@ def test_upgrade_is_idempotent_and_downgrade_removes_everything(engine: Engine) 
     assert set(inspect(engine).get_table_names()) == {*Base.metadata.tables, "alembic_version"}
 
 
-def _counts(engine: Engine) -> dict[str, int]:
+def _counts(engine: Engine, *names: str) -> dict[str, int]:
     with engine.connect() as conn:
-        return {name: conn.execute(select(func.count()).select_from(table)).scalar_one() for name, table in _DATA}
+        return {name: conn.execute(select(func.count()).select_from(table(name))).scalar_one() for name in names}
 
 
-_DATA = (("missions", missions), ("shards", shards), ("samples", samples), ("results", results))
+#: The tables holding jobs before and after migration 0004.
+_OLD = ("missions", "shards", "samples", "results")
+_NEW = (jobs.name, units.name, unit_payloads.name, job_results.name)
 _SUMMARY = ("success_required_duration_min", "success_probability", "success_ci95_low", "success_ci95_high")
 
 
 def test_0002_keeps_existing_data_fills_in_success_and_reverts(engine: Engine, settings: Settings) -> None:
-    queue = MissionQueue(engine, settings)
-    finished = queue.submit(small_request(runs=6, clouds={"enabled": True})).mission.id
+    queue = JobQueue(engine, settings)
+    finished = queue.submit("mission", small_request(runs=6, clouds={"enabled": True})).job.id
     drain(settings)
-    queued = queue.submit(small_request(runs=6, seed=2)).mission.id
+    queued = queue.submit("mission", small_request(runs=6, seed=2)).job.id
     expected = queue.result(finished)["success"]
-    before = _counts(engine)
-    assert before == {"missions": 2, "shards": 4, "samples": 2, "results": 1}
+    before = _counts(engine, *_NEW)
+    assert before == {"jobs": 2, "units": 4, "unit_payloads": 2, "job_results": 1}
 
+    downgrade(engine, "0003")
+    old = dict(zip(_OLD, before.values(), strict=True))
+    assert _counts(engine, *_OLD) == old
     downgrade(engine, "0001")
     assert current_revision(engine) == "0001"
     inspector = inspect(engine)
@@ -70,20 +79,69 @@ def test_0002_keeps_existing_data_fills_in_success_and_reverts(engine: Engine, s
         c["name"] for c in inspector.get_check_constraints("missions")
     }
     # Rebuilding the missions table (SQLite) must not cascade into its shards, samples and results.
-    assert _counts(engine) == before
+    assert _counts(engine, *_OLD) == old
 
     upgrade(engine)
-    assert _counts(engine) == before
+    assert _counts(engine, *_NEW) == before
     if engine.dialect.name == "sqlite":
         with engine.connect() as conn:  # the pooled connection the migration used has them on again
             assert conn.execute(text("PRAGMA foreign_keys")).scalar() == 1
-    summary = queue.get(finished).success
-    assert summary is not None and summary.model_dump(mode="json") == expected
-    assert queue.get(queued).success is None
+    assert queue.get(finished).summary == {"success": expected}
+    assert queue.get(queued).summary is None
     assert queue.result(finished)["success"] == expected
     # The queue goes on working on the migrated rows: the queued mission finishes with its summary.
     drain(settings)
-    assert queue.get(queued).success.model_dump(mode="json") == queue.result(queued)["success"]
+    assert queue.get(queued).summary == {"success": queue.result(queued)["success"]}
+
+
+def test_0004_keeps_jobs_results_and_samples_and_reverts(engine: Engine, settings: Settings) -> None:
+    queue = JobQueue(engine, settings)
+    finished = small_request(runs=6, clouds={"enabled": True})
+    finished_id = queue.submit("mission", finished).job.id
+    scan = StudyRequest(kind="year-scan", options={"step_min": 240, "day_step": 120, "sigma_shifts": [0.0]})
+    finished_study = queue.submit("year-scan", scan).job.id
+    drain(settings)
+    queued_id = queue.submit("mission", small_request(runs=6, seed=2)).job.id
+    queued_study = queue.submit(
+        "year-scan", scan.model_copy(update={"options": scan.options.model_copy(update={"day_step": 100})})
+    ).job.id
+    before = {job_id: (queue.get(job_id), queue.result(job_id)) for job_id in (finished_id, finished_study)}
+    samples = samples_of(queue.outputs(finished_id))
+
+    downgrade(engine, "0003")
+    assert set(inspect(engine).get_table_names()) >= {*_OLD, "workers"}
+    assert not set(_NEW) & set(inspect(engine).get_table_names())
+    missions = table("missions", column("id"), column("kind"), column("status"), column("success_probability"))
+    with engine.connect() as conn:
+        rows = {r.id: r for r in conn.execute(select(missions)).all()}
+    assert rows[finished_id].success_probability == before[finished_id][1]["success"]["probability"]
+    assert (rows[queued_id].status, rows[queued_study].kind, rows[finished_study].status) == (
+        "queued",
+        "year-scan",
+        "succeeded",
+    )
+
+    upgrade(engine)
+    for job_id, (view, result) in before.items():
+        assert queue.result(job_id) == result
+        again = queue.get(job_id)
+        if job_id == finished_study:  # the older format counts a study's progress in units
+            assert again.runs_done == again.runs_total == again.units_total
+            again = replace(again, runs_done=view.runs_done, runs_total=view.runs_total)
+        assert again == view
+    again = samples_of(queue.outputs(finished_id))
+    assert [s.start for s in again] == [s.start for s in samples]
+    for old, new in zip(samples, again, strict=True):
+        assert old.flight_time_min.tobytes() == new.flight_time_min.tobytes()
+        assert old.censored.tobytes() == new.censored.tobytes()
+    # A live study of the older unit format is failed with a word of why; a live mission goes on.
+    failed = queue.get(queued_study)
+    assert failed.status.value == "failed" and "submit it again" in failed.error
+    drain(settings)
+    done = queue.get(queued_id)
+    assert done.status.value == "succeeded"
+    expected = montecarlo.simulate(small_request(runs=6, seed=2)).model_dump(mode="json")
+    assert without_timings(queue.result(queued_id)) == without_timings(expected)
 
 
 def test_sqlite_migration_that_would_leave_dangling_rows_is_rolled_back(tmp_path: Path) -> None:
@@ -93,7 +151,12 @@ def test_sqlite_migration_that_would_leave_dangling_rows_is_rolled_back(tmp_path
     with engine.connect() as conn:
         conn.connection.driver_connection.execute("PRAGMA foreign_keys=OFF")
         with conn.begin():
-            conn.execute(insert(samples).values(shard_id=12345, runs=1, flight_time_min=b"\0" * 8, censored=b"\0"))
+            conn.execute(
+                text(
+                    "INSERT INTO samples (shard_id, runs, flight_time_min, censored) "
+                    "VALUES (12345, 1, zeroblob(8), zeroblob(1))"
+                )
+            )
         conn.connection.driver_connection.execute("PRAGMA foreign_keys=ON")
     with pytest.raises(RuntimeError, match="foreign keys match nothing"):
         upgrade(engine)

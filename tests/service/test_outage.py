@@ -23,8 +23,8 @@ from sqlalchemy import Engine, insert, select
 from sqlalchemy.exc import IntegrityError
 
 from app.db import create_db_engine, upgrade
-from app.models import Status, shards, workers
-from app.queue import MissionQueue, utc_now
+from app.models import Status, units, workers
+from app.queue import JobQueue, utc_now
 from app.settings import Settings
 from simcore import montecarlo
 from tests.service.conftest import (
@@ -98,8 +98,8 @@ def test_worker_waits_out_a_locked_database_at_start_and_while_storing(
     )
     engine = create_db_engine(settings)
     upgrade(engine)
-    queue = MissionQueue(engine, settings)
-    mission = queue.submit(REQUEST).mission
+    queue = JobQueue(engine, settings)
+    mission = queue.submit("mission", REQUEST).job
     caplog.set_level(logging.INFO, logger="worker.loop")
     stop = threading.Event()
     worker = Worker(settings, stop)
@@ -110,10 +110,10 @@ def test_worker_waits_out_a_locked_database_at_start_and_while_storing(
             wait_for(
                 lambda: "database unavailable (start, attempt 2)" in caplog.text, 30, "the worker to retry its start"
             )
-        wait_for(lambda: queue.get(mission.id).status is Status.RUNNING, 30, "the worker to take a shard")
-        # Locked while the shard is computed: its samples wait until the database takes writes again.
+        wait_for(lambda: queue.get(mission.id).status is Status.RUNNING, 30, "the worker to take a unit")
+        # Locked while the unit is computed: its output waits until the database takes writes again.
         with _Lock(path):
-            wait_for(lambda: "database unavailable (store a shard" in caplog.text, 60, "the worker to try to store")
+            wait_for(lambda: "database unavailable (store a unit" in caplog.text, 60, "the worker to try to store")
             time.sleep(0.5)  # a few more attempts
             assert thread.is_alive()
         wait_for(lambda: queue.get(mission.id).status is Status.SUCCEEDED, 60, "the mission to succeed")
@@ -121,10 +121,10 @@ def test_worker_waits_out_a_locked_database_at_start_and_while_storing(
         stop.set()
         thread.join(30)
     assert not thread.is_alive()
-    assert "database reachable again: store a shard done after" in caplog.text
+    assert "database reachable again: store a unit done after" in caplog.text
     assert "database is locked" in caplog.text
     with engine.connect() as conn:
-        assert set(conn.execute(select(shards.c.attempts)).scalars()) == {1}  # nothing computed twice
+        assert set(conn.execute(select(units.c.attempts)).scalars()) == {1}  # nothing computed twice
     expected = without_timings(montecarlo.simulate(REQUEST).model_dump(mode="json"))
     assert without_timings(queue.result(mission.id)) == expected
     engine.dispose()
@@ -165,8 +165,8 @@ def test_worker_survives_postgres_refusing_and_cutting_connections_mid_mission(
     settings = make_settings(url, shard_runs=2_000, lease_s=30.0, poll_interval_s=0.1, db_retry_max_s=0.5)
     engine: Engine = create_db_engine(settings)
     upgrade(engine)
-    queue = MissionQueue(engine, settings)
-    mission = queue.submit(REQUEST).mission
+    queue = JobQueue(engine, settings)
+    mission = queue.submit("mission", REQUEST).job
     log_path = tmp_path / "worker.log"
     worker = start_sortie(["worker"], settings, log_path)
     try:

@@ -17,8 +17,8 @@ import httpx
 import pytest
 from sqlalchemy import Engine, func, select
 
-from app.models import Status, samples, shards, workers
-from app.queue import MissionQueue
+from app.models import Status, unit_payloads, units, workers
+from app.queue import JobQueue
 from app.settings import Settings
 from simcore import montecarlo
 from tests.service.conftest import (
@@ -48,9 +48,9 @@ def heavy_expected() -> dict:
 
 def shard_held_by(engine: Engine, pid: int, heartbeated: bool = False) -> int | None:
     """Id of a running shard leased by process ``pid`` (``heartbeated``: renewed since its claim)."""
-    query = select(shards.c.id).where(shards.c.status == Status.RUNNING, shards.c.lease_owner.like(f"%:{pid}:%"))
+    query = select(units.c.id).where(units.c.status == Status.RUNNING, units.c.lease_owner.like(f"%:{pid}:%"))
     if heartbeated:
-        query = query.where(shards.c.heartbeat_at > shards.c.started_at)
+        query = query.where(units.c.heartbeat_at > units.c.started_at)
     with engine.connect() as conn:
         return conn.execute(query).scalar()
 
@@ -59,8 +59,8 @@ def test_worker_killed_mid_shard_another_worker_finishes_identically(
     database_url: str, engine: Engine, tmp_path: Path, heavy_expected: dict
 ) -> None:
     settings = make_settings(database_url, shard_runs=HEAVY_SHARD_RUNS, lease_s=2.0, heartbeat_s=0.2)
-    queue = MissionQueue(engine, settings)
-    mission = queue.submit(HEAVY).mission
+    queue = JobQueue(engine, settings)
+    mission = queue.submit("mission", HEAVY).job
 
     first = start_sortie(["worker"], settings, tmp_path / "worker-1.log")
     try:
@@ -76,7 +76,7 @@ def test_worker_killed_mid_shard_another_worker_finishes_identically(
     finally:
         stop_group(first)
     with engine.connect() as conn:
-        status, attempts = conn.execute(select(shards.c.status, shards.c.attempts).where(shards.c.id == shard_id)).one()
+        status, attempts = conn.execute(select(units.c.status, units.c.attempts).where(units.c.id == shard_id)).one()
     assert (status, attempts) == ("running", 1)  # killed: nobody released it
 
     second = start_sortie(["worker"], settings, tmp_path / "worker-2.log")
@@ -88,9 +88,9 @@ def test_worker_killed_mid_shard_another_worker_finishes_identically(
 
     with engine.connect() as conn:
         status, attempts, error = conn.execute(
-            select(shards.c.status, shards.c.attempts, shards.c.last_error).where(shards.c.id == shard_id)
+            select(units.c.status, units.c.attempts, units.c.last_error).where(units.c.id == shard_id)
         ).one()
-        assert conn.execute(select(func.count()).select_from(samples)).scalar_one() == 2
+        assert conn.execute(select(func.count()).select_from(unit_payloads)).scalar_one() == 2
         assert conn.execute(select(func.count()).select_from(workers)).scalar_one() == 1  # the killed one's row
     assert (status, attempts) == ("succeeded", 2)
     assert "lease expired" in error
@@ -99,8 +99,8 @@ def test_worker_killed_mid_shard_another_worker_finishes_identically(
 
 def test_sigterm_releases_the_shard_in_hand(database_url: str, engine: Engine, tmp_path: Path) -> None:
     settings = make_settings(database_url, shard_runs=HEAVY_SHARD_RUNS, shutdown_grace_s=0.0)
-    queue = MissionQueue(engine, settings)
-    mission = queue.submit(HEAVY).mission
+    queue = JobQueue(engine, settings)
+    mission = queue.submit("mission", HEAVY).job
     process = start_sortie(["worker"], settings, tmp_path / "worker.log")
     try:
         shard_id = wait_for(lambda: shard_held_by(engine, process.pid), 60, "the worker to take a shard", 0.01)
@@ -110,7 +110,7 @@ def test_sigterm_releases_the_shard_in_hand(database_url: str, engine: Engine, t
     finally:
         stop_group(process)
     with engine.connect() as conn:
-        row = conn.execute(select(shards).where(shards.c.id == shard_id)).one()
+        row = conn.execute(select(units).where(units.c.id == shard_id)).one()
         assert conn.execute(select(func.count()).select_from(workers)).scalar_one() == 0
     assert (row.status, row.attempts, row.lease_token) == ("queued", 0, None)
     assert queue.get(mission.id).status is Status.RUNNING
@@ -137,7 +137,7 @@ def test_api_restart_mid_mission_loses_nothing(
         wait_for(lambda: not group_alive(server), 30, "the orphaned worker to stop")
     finally:
         stop_group(server)
-    assert MissionQueue(engine, settings).get(mission_id).status is Status.RUNNING
+    assert JobQueue(engine, settings).get(mission_id).status is Status.RUNNING
 
     server = start_sortie(args, settings, tmp_path / "serve-2.log")
     try:
@@ -187,10 +187,10 @@ def test_200_missions_from_20_concurrent_clients(settings: Settings, engine: Eng
         for thread in threads:
             thread.join()
         assert not failures, failures
-        queue = MissionQueue(engine, settings)
+        queue = JobQueue(engine, settings)
 
         def all_succeeded() -> bool:
-            views, _ = queue.list_missions(Status.SUCCEEDED, limit=500)
+            views, _ = queue.list_jobs(("mission",), Status.SUCCEEDED, limit=500)
             return len(views) == 200
 
         wait_for(all_succeeded, 180, "200 missions to succeed", interval_s=0.5)
@@ -207,13 +207,13 @@ def test_200_missions_from_20_concurrent_clients(settings: Settings, engine: Eng
     assert {item["id"] for item in listed} == set(submitted)
     assert {item["status"] for item in listed} == {"succeeded"}
     with engine.connect() as conn:
-        assert conn.execute(select(func.count()).select_from(shards)).scalar_one() == 400
-        assert conn.execute(select(func.count()).select_from(samples)).scalar_one() == 400
-        assert set(conn.execute(select(shards.c.attempts)).scalars()) == {1}  # nothing computed twice
+        assert conn.execute(select(func.count()).select_from(units)).scalar_one() == 400
+        assert conn.execute(select(func.count()).select_from(unit_payloads)).scalar_one() == 400
+        assert set(conn.execute(select(units.c.attempts)).scalars()) == {1}  # nothing computed twice
 
 
 def test_worker_supervisor_replaces_a_dead_worker_process(settings: Settings, engine: Engine, tmp_path: Path) -> None:
-    queue = MissionQueue(engine, settings)
+    queue = JobQueue(engine, settings)
     process = start_sortie(["worker", "--concurrency", "2"], settings, tmp_path / "workers.log")
 
     def worker_pids() -> set[int]:
@@ -228,7 +228,7 @@ def test_worker_supervisor_replaces_a_dead_worker_process(settings: Settings, en
         victim = min(first)
         os.kill(victim, signal.SIGKILL)
         replaced = wait_for(lambda: len(pids := worker_pids() - first) == 1 and pids, 60, "a replacement worker")
-        mission = queue.submit(small_request(runs=8)).mission
+        mission = queue.submit("mission", small_request(runs=8)).job
         wait_for(lambda: queue.get(mission.id).status is Status.SUCCEEDED, 60, "the workers to compute a mission")
         os.kill(process.pid, signal.SIGTERM)
         assert process.wait(60) == 0

@@ -1,4 +1,4 @@
-"""The queue contract, run against SQLite and PostgreSQL alike.
+"""The queue contract, run against SQLite and PostgreSQL alike (with jobs of the mission kind).
 
 Claims, leases and their expiry, retries with backoff, cancellation, dedupe, the database's
 own guards (CHECK constraints, the partial unique index) and concurrent claimers. The clock is
@@ -19,20 +19,18 @@ import pytest
 from sqlalchemy import Engine, event, func, insert, select, update
 from sqlalchemy.exc import IntegrityError
 
-from app.models import Status, missions, samples, shards
-from app.queue import Completion, MissionQueue, ShardLease, shard_bounds, utc_now
+from app.models import Status, jobs, unit_payloads, units
+from app.queue import Completion, JobQueue, utc_now
 from app.settings import Settings
 from simcore import montecarlo
-from tests.service.conftest import FakeClock, small_request, without_timings
-
-
-def compute(lease: ShardLease) -> montecarlo.RunSamples:
-    return montecarlo.simulate_runs(lease.request, lease.run_start, lease.run_stop)
+from simcore.jobs import UnitOutput
+from simcore.jobs.mission import samples_of, shard_bounds
+from tests.service.conftest import FakeClock, compute, small_request, without_timings
 
 
 def shard_rows(engine: Engine, mission_id: str) -> list:
     with engine.connect() as conn:
-        return conn.execute(select(shards).where(shards.c.mission_id == mission_id).order_by(shards.c.number)).all()
+        return conn.execute(select(units).where(units.c.job_id == mission_id).order_by(units.c.number)).all()
 
 
 def test_shard_bounds_cover_every_run_once() -> None:
@@ -41,26 +39,26 @@ def test_shard_bounds_cover_every_run_once() -> None:
     assert shard_bounds(1, 2000) == [(0, 1)]
 
 
-def test_submit_splits_into_shards_and_queues(queue: MissionQueue, engine: Engine) -> None:
-    submission = queue.submit(small_request(runs=10))
+def test_submit_splits_into_shards_and_queues(queue: JobQueue, engine: Engine) -> None:
+    submission = queue.submit("mission", small_request(runs=10))
     assert submission.created
-    view = submission.mission
-    assert (view.status, view.runs_total, view.runs_done, view.shards_total) == (Status.QUEUED, 10, 0, 3)
+    view = submission.job
+    assert (view.status, view.runs_total, view.runs_done, view.units_total) == (Status.QUEUED, 10, 0, 3)
     rows = shard_rows(engine, view.id)
-    assert [(r.run_start, r.run_stop, r.status, r.attempts) for r in rows] == [
-        (0, 4, "queued", 0),
-        (4, 8, "queued", 0),
-        (8, 10, "queued", 0),
+    assert [(r.spec["first_run"], r.spec["stop_run"], r.runs, r.status, r.attempts) for r in rows] == [
+        (0, 4, 4, "queued", 0),
+        (4, 8, 4, "queued", 0),
+        (8, 10, 2, "queued", 0),
     ]
 
 
-def test_claim_leases_oldest_first_and_marks_mission_running(queue: MissionQueue, clock: FakeClock) -> None:
-    first = queue.submit(small_request(runs=8, seed=1)).mission
+def test_claim_leases_oldest_first_and_marks_mission_running(queue: JobQueue, clock: FakeClock) -> None:
+    first = queue.submit("mission", small_request(runs=8, seed=1)).job
     clock.advance(1)
-    second = queue.submit(small_request(runs=8, seed=2)).mission
+    second = queue.submit("mission", small_request(runs=8, seed=2)).job
 
     leases = queue.claim("w1", limit=3)
-    assert [(lease.mission_id, lease.number) for lease in leases] == [(first.id, 0), (first.id, 1), (second.id, 0)]
+    assert [(lease.job_id, lease.number) for lease in leases] == [(first.id, 0), (first.id, 1), (second.id, 0)]
     assert all(lease.attempt == 1 for lease in leases)
     assert leases[0].request == small_request(runs=8, seed=1)
     assert queue.get(first.id).status is Status.RUNNING
@@ -69,14 +67,14 @@ def test_claim_leases_oldest_first_and_marks_mission_running(queue: MissionQueue
     assert queue.claim("w2") == []
 
 
-def test_claim_of_empty_queue_returns_nothing(queue: MissionQueue) -> None:
+def test_claim_of_empty_queue_returns_nothing(queue: JobQueue) -> None:
     assert queue.claim("w1", limit=4) == []
 
 
 def test_heartbeat_records_progress_and_keeps_the_lease(
-    queue: MissionQueue, clock: FakeClock, settings: Settings, engine: Engine
+    queue: JobQueue, clock: FakeClock, settings: Settings, engine: Engine
 ) -> None:
-    mission = queue.submit(small_request(runs=4)).mission
+    mission = queue.submit("mission", small_request(runs=4)).job
     (lease,) = queue.claim("w1")
     clock.advance(settings.lease_s * 0.75)
     assert queue.heartbeat(lease, runs_done=3)
@@ -87,9 +85,9 @@ def test_heartbeat_records_progress_and_keeps_the_lease(
 
 
 def test_stale_lease_is_requeued_as_a_failed_attempt(
-    queue: MissionQueue, clock: FakeClock, settings: Settings, engine: Engine
+    queue: JobQueue, clock: FakeClock, settings: Settings, engine: Engine
 ) -> None:
-    mission = queue.submit(small_request(runs=4)).mission
+    mission = queue.submit("mission", small_request(runs=4)).job
     (lease,) = queue.claim("w1")
     queue.heartbeat(lease, runs_done=2)
     clock.advance(settings.lease_s + 0.001)
@@ -100,16 +98,16 @@ def test_stale_lease_is_requeued_as_a_failed_attempt(
     assert not queue.heartbeat(lease, runs_done=3)  # the old holder learns it lost the shard
 
     (again,) = queue.claim("w2")
-    assert (again.shard_id, again.attempt) == (lease.shard_id, 2)
+    assert (again.unit_id, again.attempt) == (lease.unit_id, 2)
     assert queue.complete(lease, compute(lease), compute_s=0.1) is Completion.LOST
-    assert queue.complete(again, compute(again), compute_s=0.1) is Completion.MISSION_DONE
+    assert queue.complete(again, compute(again), compute_s=0.1) is Completion.JOB_DONE
 
 
 def test_failed_attempts_back_off_exponentially_then_fail_the_mission(
-    make_queue: Callable[..., MissionQueue], engine: Engine, clock: FakeClock
+    make_queue: Callable[..., JobQueue], engine: Engine, clock: FakeClock
 ) -> None:
     queue = make_queue(max_attempts=3, backoff_base_s=10.0, backoff_max_s=25.0)
-    mission = queue.submit(small_request(runs=8)).mission
+    mission = queue.submit("mission", small_request(runs=8)).job
 
     (lease,) = queue.claim("w1")
     queue.fail(lease, "RuntimeError: first")
@@ -131,7 +129,7 @@ def test_failed_attempts_back_off_exponentially_then_fail_the_mission(
 
     view = queue.get(mission.id)
     assert view.status is Status.FAILED
-    assert view.error == "shard 0 failed after 3 attempts: RuntimeError: third"
+    assert view.error == "unit 0 failed after 3 attempts: RuntimeError: third"
     assert view.finished_at == clock.now
     assert [r.status for r in shard_rows(engine, mission.id)] == ["failed", "cancelled"]
     clock.advance(1000)
@@ -139,10 +137,10 @@ def test_failed_attempts_back_off_exponentially_then_fail_the_mission(
 
 
 def test_lease_expiry_on_the_last_attempt_fails_the_mission(
-    make_queue: Callable[..., MissionQueue], clock: FakeClock
+    make_queue: Callable[..., JobQueue], clock: FakeClock
 ) -> None:
     queue = make_queue(max_attempts=1)
-    mission = queue.submit(small_request(runs=4)).mission
+    mission = queue.submit("mission", small_request(runs=4)).job
     queue.claim("w1")
     clock.advance(queue.settings.lease_s + 1)
     assert queue.reap_expired() == 1
@@ -151,8 +149,8 @@ def test_lease_expiry_on_the_last_attempt_fails_the_mission(
     assert "lease expired" in view.error
 
 
-def test_release_gives_the_shard_back_without_counting_an_attempt(queue: MissionQueue, engine: Engine) -> None:
-    mission = queue.submit(small_request(runs=4)).mission
+def test_release_gives_the_shard_back_without_counting_an_attempt(queue: JobQueue, engine: Engine) -> None:
+    mission = queue.submit("mission", small_request(runs=4)).job
     (lease,) = queue.claim("w1")
     assert queue.release(lease)
     (row,) = shard_rows(engine, mission.id)
@@ -161,8 +159,8 @@ def test_release_gives_the_shard_back_without_counting_an_attempt(queue: Mission
     assert not queue.release(lease)  # a released lease is spent
 
 
-def test_cancel_stops_queued_and_running_shards(queue: MissionQueue, engine: Engine, clock: FakeClock) -> None:
-    mission = queue.submit(small_request(runs=8)).mission
+def test_cancel_stops_queued_and_running_shards(queue: JobQueue, engine: Engine, clock: FakeClock) -> None:
+    mission = queue.submit("mission", small_request(runs=8)).job
     (running,) = queue.claim("w1")
     clock.advance(1)
     view = queue.cancel(mission.id)
@@ -173,46 +171,47 @@ def test_cancel_stops_queued_and_running_shards(queue: MissionQueue, engine: Eng
     assert not queue.heartbeat(running, runs_done=1)
     assert queue.complete(running, compute(running), compute_s=0.1) is Completion.LOST
     with engine.connect() as conn:
-        assert conn.execute(select(func.count()).select_from(samples)).scalar_one() == 0
+        assert conn.execute(select(func.count()).select_from(unit_payloads)).scalar_one() == 0
     assert queue.cancel(mission.id).status is Status.CANCELLED  # idempotent
 
 
-def test_cancel_leaves_finished_missions_alone(queue: MissionQueue) -> None:
-    mission = queue.submit(small_request(runs=3)).mission
+def test_cancel_leaves_finished_missions_alone(queue: JobQueue) -> None:
+    mission = queue.submit("mission", small_request(runs=3)).job
     (lease,) = queue.claim("w1")
     queue.complete(lease, compute(lease), compute_s=0.1)
     assert queue.cancel(mission.id).status is Status.SUCCEEDED
 
 
-def test_identical_requests_share_one_mission(queue: MissionQueue) -> None:
-    first = queue.submit(small_request(runs=3, label="first"))
-    again = queue.submit(small_request(runs=3, label="same request, other label"))
+def test_identical_requests_share_one_mission(queue: JobQueue) -> None:
+    first = queue.submit("mission", small_request(runs=3, label="first"))
+    again = queue.submit("mission", small_request(runs=3, label="same request, other label"))
     assert not again.created
-    assert again.mission.id == first.mission.id
-    assert queue.submit(small_request(runs=3, seed=2)).mission.id != first.mission.id
+    assert again.job.id == first.job.id
+    assert queue.submit("mission", small_request(runs=3, seed=2)).job.id != first.job.id
 
     (lease,) = queue.claim("w1", limit=1)
-    assert queue.submit(small_request(runs=3)).mission.id == first.mission.id  # live (running)
+    assert queue.submit("mission", small_request(runs=3)).job.id == first.job.id  # live (running)
     queue.complete(lease, compute(lease), compute_s=0.1)
-    finished = queue.submit(small_request(runs=3))
-    assert (finished.mission.id, finished.mission.status, finished.created) == (
-        first.mission.id,
+    finished = queue.submit("mission", small_request(runs=3))
+    assert (finished.job.id, finished.job.status, finished.created) == (
+        first.job.id,
         Status.SUCCEEDED,
         False,
     )
 
 
-def test_a_cancelled_request_can_be_submitted_again(queue: MissionQueue) -> None:
-    first = queue.submit(small_request(runs=3)).mission
+def test_a_cancelled_request_can_be_submitted_again(queue: JobQueue) -> None:
+    first = queue.submit("mission", small_request(runs=3)).job
     queue.cancel(first.id)
-    second = queue.submit(small_request(runs=3))
+    second = queue.submit("mission", small_request(runs=3))
     assert second.created
-    assert second.mission.id != first.id
+    assert second.job.id != first.id
 
 
-def test_partial_unique_index_admits_one_live_mission_per_hash(engine: Engine, queue: MissionQueue) -> None:
-    live = queue.submit(small_request(runs=3)).mission
+def test_partial_unique_index_admits_one_live_mission_per_hash(engine: Engine, queue: JobQueue) -> None:
+    live = queue.submit("mission", small_request(runs=3)).job
     row = {
+        "kind": "mission",
         "request_hash": live.request_hash,
         "model_version": "x",
         "request": {},
@@ -221,10 +220,10 @@ def test_partial_unique_index_admits_one_live_mission_per_hash(engine: Engine, q
         "created_at": dt.datetime.now(dt.UTC),
     }
     with pytest.raises(IntegrityError), engine.begin() as conn:
-        conn.execute(insert(missions).values(id=uuid.uuid4().hex, **row))
+        conn.execute(insert(jobs).values(id=uuid.uuid4().hex, **row))
     queue.cancel(live.id)
     with engine.begin() as conn:  # a finished mission no longer blocks the hash
-        conn.execute(insert(missions).values(id=uuid.uuid4().hex, **row))
+        conn.execute(insert(jobs).values(id=uuid.uuid4().hex, **row))
 
 
 _T = dt.datetime(2026, 1, 1, tzinfo=dt.UTC)
@@ -233,35 +232,35 @@ _T = dt.datetime(2026, 1, 1, tzinfo=dt.UTC)
 @pytest.mark.parametrize(
     ("table", "change"),
     [
-        ("shards", {"status": "running"}),  # running without a lease
-        ("shards", {"status": "bogus"}),
-        ("shards", {"status": "succeeded", "finished_at": dt.datetime(2026, 1, 1, tzinfo=dt.UTC)}),  # runs missing
-        ("shards", {"runs_done": 99}),
-        ("missions", {"status": "failed", "finished_at": dt.datetime(2026, 1, 1, tzinfo=dt.UTC)}),  # no error
-        ("missions", {"status": "succeeded"}),  # finished without finished_at
-        ("missions", {"status": "succeeded", "started_at": _T, "finished_at": _T}),  # no success summary
-        ("missions", {"status": "succeeded", "started_at": _T, "finished_at": _T, "success_probability": 0.5}),
-        ("missions", {"success_probability": 0.5, "success_required_duration_min": 40.0}),  # queued with a summary
+        ("units", {"status": "running"}),  # running without a lease
+        ("units", {"status": "bogus"}),
+        ("units", {"status": "succeeded", "finished_at": _T, "result": {}}),  # runs missing
+        ("units", {"status": "succeeded", "finished_at": _T, "runs_done": 4}),  # no output
+        ("units", {"runs_done": 99}),
+        ("jobs", {"status": "failed", "finished_at": _T}),  # no error
+        ("jobs", {"status": "succeeded"}),  # finished without finished_at
+        ("jobs", {"status": "succeeded", "started_at": _T, "finished_at": _T}),  # no summary
+        ("jobs", {"summary": {"success": {"probability": 0.5}}}),  # queued with a summary
     ],
 )
 def test_check_constraints_reject_inconsistent_states(
-    engine: Engine, queue: MissionQueue, table: str, change: dict
+    engine: Engine, queue: JobQueue, table: str, change: dict
 ) -> None:
-    mission = queue.submit(small_request(runs=4)).mission
-    target = {"shards": shards, "missions": missions}[table]
-    key = target.c.mission_id if table == "shards" else target.c.id
+    mission = queue.submit("mission", small_request(runs=4)).job
+    target = {"units": units, "jobs": jobs}[table]
+    key = target.c.job_id if table == "units" else target.c.id
     with pytest.raises(IntegrityError), engine.begin() as conn:
         conn.execute(update(target).where(key == mission.id).values(**change))
 
 
-def test_concurrent_identical_submissions_create_one_mission(queue: MissionQueue) -> None:
+def test_concurrent_identical_submissions_create_one_mission(queue: JobQueue) -> None:
     request = small_request(runs=5)
     ids: list[str] = []
     barrier = threading.Barrier(8)
 
     def submit() -> None:
         barrier.wait()
-        ids.append(queue.submit(request).mission.id)
+        ids.append(queue.submit("mission", request).job.id)
 
     threads = [threading.Thread(target=submit) for _ in range(8)]
     for thread in threads:
@@ -273,14 +272,14 @@ def test_concurrent_identical_submissions_create_one_mission(queue: MissionQueue
 
 
 def test_eight_concurrent_claimers_complete_every_shard_exactly_once(
-    make_queue: Callable[..., MissionQueue], engine: Engine
+    make_queue: Callable[..., JobQueue], engine: Engine
 ) -> None:
     queue = make_queue(shard_runs=1, clock=utc_now)
     requests = [small_request(runs=12, seed=seed) for seed in range(4)]
-    # Real engine output, computed once per mission and sliced per shard (any split gives the same runs).
+    # Real engine output, computed once per mission and sliced per unit (any split gives the same runs).
     whole = {}
     for request in requests:
-        whole[queue.submit(request).mission.id] = montecarlo.simulate_runs(request, 0, 12)
+        whole[queue.submit("mission", request).job.id] = montecarlo.simulate_runs(request, 0, 12)
     claimed: list[int] = []
     outcomes: Counter[Completion] = Counter()
     lock = threading.Lock()
@@ -290,15 +289,14 @@ def test_eight_concurrent_claimers_complete_every_shard_exactly_once(
         barrier.wait()
         while leases := queue.claim(worker, limit=2):
             for lease in leases:
-                full = whole[lease.mission_id]
+                full = whole[lease.job_id]
+                first, stop = lease.spec["first_run"], lease.spec["stop_run"]
                 part = montecarlo.RunSamples(
-                    start=lease.run_start,
-                    flight_time_min=full.flight_time_min[lease.run_start : lease.run_stop],
-                    censored=full.censored[lease.run_start : lease.run_stop],
+                    start=first, flight_time_min=full.flight_time_min[first:stop], censored=full.censored[first:stop]
                 )
-                outcome = queue.complete(lease, part, compute_s=0.0)
+                outcome = queue.complete(lease, UnitOutput(lease.spec, {"runs": 1}, part.to_bytes()), compute_s=0.0)
                 with lock:
-                    claimed.append(lease.shard_id)
+                    claimed.append(lease.unit_id)
                     outcomes[outcome] += 1
 
     threads = [threading.Thread(target=work, args=(f"w{i}",)) for i in range(8)]
@@ -309,45 +307,45 @@ def test_eight_concurrent_claimers_complete_every_shard_exactly_once(
 
     assert len(claimed) == 48
     assert len(set(claimed)) == 48  # no shard handed out twice
-    assert outcomes == {Completion.SHARD_DONE: 44, Completion.MISSION_DONE: 4}
+    assert outcomes == {Completion.UNIT_DONE: 44, Completion.JOB_DONE: 4}
     with engine.connect() as conn:
-        assert conn.execute(select(func.count()).select_from(samples)).scalar_one() == 48
-        assert set(conn.execute(select(shards.c.attempts)).scalars()) == {1}
+        assert conn.execute(select(func.count()).select_from(unit_payloads)).scalar_one() == 48
+        assert set(conn.execute(select(units.c.attempts)).scalars()) == {1}
     for mission_id, full in whole.items():
         assert queue.get(mission_id).status is Status.SUCCEEDED
-        merged = montecarlo.concatenate(queue.samples(mission_id))
+        merged = montecarlo.concatenate(samples_of(queue.outputs(mission_id)))
         np.testing.assert_array_equal(merged.flight_time_min, full.flight_time_min)
 
 
-def test_merged_result_is_identical_to_one_simulate_call(queue: MissionQueue) -> None:
+def test_merged_result_is_identical_to_one_simulate_call(queue: JobQueue) -> None:
     request = small_request(runs=10, clouds={"enabled": True})
-    mission = queue.submit(request).mission
+    mission = queue.submit("mission", request).job
     leases = queue.claim("w1", limit=10)
     # Complete the shards out of order: the merge orders them by run.
     outcomes = [queue.complete(lease, compute(lease), compute_s=0.5) for lease in reversed(leases)]
-    assert outcomes == [Completion.SHARD_DONE, Completion.SHARD_DONE, Completion.MISSION_DONE]
+    assert outcomes == [Completion.UNIT_DONE, Completion.UNIT_DONE, Completion.JOB_DONE]
     stored = queue.result(mission.id)
     expected = montecarlo.simulate(request).model_dump(mode="json")
     assert without_timings(stored) == without_timings(expected)
     assert stored["timings_s"]["simulate"] == pytest.approx(1.5)
     view = queue.get(mission.id)
     assert (view.status, view.runs_done) == (Status.SUCCEEDED, 10)
-    # The mission row carries the result's success block, and the request as submitted.
-    assert view.success is not None and view.success.model_dump(mode="json") == stored["success"]
+    # The job row carries the result's success block, and the request as submitted.
+    assert view.summary == {"success": stored["success"]}
     assert view.request == request.model_dump(mode="json") == stored["request"]
 
 
-def test_complete_rejects_samples_of_other_runs(queue: MissionQueue) -> None:
-    queue.submit(small_request(runs=8))
+def test_complete_rejects_the_output_of_another_unit(queue: JobQueue) -> None:
+    queue.submit("mission", small_request(runs=8))
     first, second = queue.claim("w1", limit=2)
     with pytest.raises(ValueError, match="not the lease"):
         queue.complete(first, compute(second), compute_s=0.1)
 
 
-def test_status_and_list_are_one_statement_each(engine: Engine, queue: MissionQueue) -> None:
-    # Clients poll these: one SELECT for a mission however many shards it has, and one for a
-    # page however many missions it holds (no statement per mission or per shard).
-    ids = [queue.submit(small_request(runs=40, seed=seed)).mission.id for seed in range(3)]  # 10 shards each
+def test_status_and_list_are_one_statement_each(engine: Engine, queue: JobQueue) -> None:
+    # Clients poll these: one SELECT for a job however many units it has, and one for a
+    # page however many jobs it holds (no statement per job or per unit).
+    ids = [queue.submit("mission", small_request(runs=40, seed=seed)).job.id for seed in range(3)]  # 10 shards each
     statements: list[str] = []
 
     def record(_conn: Any, _cursor: Any, statement: str, *_: Any) -> None:
@@ -358,10 +356,10 @@ def test_status_and_list_are_one_statement_each(engine: Engine, queue: MissionQu
     try:
         view = queue.get(ids[0])
         assert len(statements) == 1
-        page, _ = queue.list_missions(limit=50)
+        page, _ = queue.list_jobs(("mission",), limit=50)
         assert len(statements) == 2
     finally:
         event.remove(engine, "before_cursor_execute", record)
-    assert (view.runs_done, view.shards_total, view.runs_total) == (0, 10, 40)
+    assert (view.runs_done, view.units_total, view.runs_total) == (0, 10, 40)
     assert sorted(v.id for v in page) == sorted(ids)
-    assert {v.shards_total for v in page} == {10}
+    assert {v.units_total for v in page} == {10}

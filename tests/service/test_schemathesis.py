@@ -19,7 +19,7 @@ from schemathesis.specs.openapi.checks import positive_data_acceptance
 
 from app.db import create_db_engine, upgrade
 from app.main import create_app
-from app.queue import MissionQueue
+from app.queue import JobQueue
 from tests.service.conftest import make_settings
 
 POSITIVE, NEGATIVE = schemathesis.GenerationMode.POSITIVE, schemathesis.GenerationMode.NEGATIVE
@@ -45,7 +45,7 @@ def test_operation_conforms_to_the_openapi_document(
     app_settings = make_settings(f"sqlite:///{tmp_path / 'sortie.db'}", api_keys=[API_KEY], worker_stale_s=3600)
     engine = create_db_engine(app_settings)
     upgrade(engine)
-    MissionQueue(engine, app_settings).worker_heartbeat("schemathesis")  # so /readyz can answer 200
+    JobQueue(engine, app_settings).worker_heartbeat("schemathesis")  # so /readyz can answer 200
     engine.dispose()
     operation = schemathesis.openapi.from_asgi("/openapi.json", create_app(app_settings))[path][method]
 

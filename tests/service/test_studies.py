@@ -9,13 +9,12 @@ import pytest
 from fastapi.testclient import TestClient
 from sqlalchemy import Engine, func, select, update
 
-from app.models import JobKind, Status, shards
-from app.queue import Completion, MissionQueue
+from app.models import Status, units
+from app.queue import Completion, JobQueue
 from app.settings import Settings
-from app.studies import StudyRequest
-from simcore.studies import run_group, year_scan
+from simcore.studies import StudyRequest, run_group, year_scan
 from simcore.studies.groups import GroupOptions
-from tests.service.conftest import make_settings, small_request, start_sortie, stop_group, wait_for
+from tests.service.conftest import compute, make_settings, small_request, start_sortie, stop_group, wait_for
 from worker.loop import Worker
 
 #: A yearly scan of 7 days (every 60th) at a 2-h step with three α_σ: a fraction of a second.
@@ -28,11 +27,17 @@ def study(body: dict[str, Any]) -> StudyRequest:
     return StudyRequest.model_validate(body)
 
 
+def submit_study(queue: JobQueue, body: dict[str, Any]) -> Any:
+    """The view of a study submitted straight to the queue."""
+    request = study(body)
+    return queue.submit(request.kind, request).job
+
+
 def drain_studies(settings: Settings) -> int:
-    """Compute every claimable shard of any kind in this process with the real worker code."""
+    """Compute every claimable unit of any kind in this process with the real worker code."""
     worker = Worker(settings)
     done = 0
-    while leases := worker.queue.claim(worker.worker_id, limit=2, kinds=tuple(JobKind)):
+    while leases := worker.queue.claim(worker.worker_id, limit=2):
         for lease in leases:
             worker.process(lease)
             done += 1
@@ -94,8 +99,11 @@ def test_submit_follow_dedupe_list_and_cancel(client: TestClient) -> None:
 
     state = client.get(accepted["links"]["self"]).json()
     assert state["kind"] == "year-scan" and state["group"] is None
-    # 7 days in units of 46 days: one unit.
-    assert state["progress"] == {"units_done": 0, "units_total": 1, "fraction": 0.0}
+    # 7 days of 4 to 8 two-hourly starts × 3 α_σ (12 to 24 flights a day), in units of at most 4
+    # flights (the test server's shard) but at least one day: a unit per day.
+    progress = state["progress"]
+    assert (progress["units_done"], progress["runs_done"], progress["fraction"]) == (0, 0, 0.0)
+    assert progress["units_total"] == 7 and 7 * 12 <= progress["runs_total"] <= 7 * 24
     assert state["request"]["options"]["step_min"] == 120
     assert client.get(accepted["links"]["result"]).status_code == 409
 
@@ -117,7 +125,7 @@ def test_submit_follow_dedupe_list_and_cancel(client: TestClient) -> None:
 
 def test_result_through_the_api_equals_one_process(client: TestClient, settings: Settings) -> None:
     accepted = client.post("/api/v1/studies", json=YEAR_SCAN).json()
-    assert drain_studies(settings) == 1
+    assert drain_studies(settings) == 7
     state = client.get(accepted["links"]["self"]).json()
     assert state["status"] == "succeeded" and state["progress"]["fraction"] == 1.0
     result = client.get(accepted["links"]["result"]).json()
@@ -140,43 +148,48 @@ def test_result_through_the_api_equals_one_process(client: TestClient, settings:
 # --- the queue ------------------------------------------------------------------------------
 
 
-def test_sharded_year_scan_equals_one_process(queue: MissionQueue, settings: Settings) -> None:
-    submitted = queue.submit_study(study(YEAR_SCAN), shard_days=2).mission
-    assert submitted.runs_total == 4  # 7 days in units of 2
-    assert drain_studies(settings) == 4
+def test_sharded_year_scan_equals_one_process(make_queue: Any, database_url: str) -> None:
+    # Units of at most 40 flights: some of the 7 days (12 to 24 flights each) share a unit.
+    queue = make_queue(shard_runs=40)
+    submitted = submit_study(queue, YEAR_SCAN)
+    assert 2 <= submitted.units_total < 7
+    assert drain_studies(make_settings(database_url, shard_runs=40)) == submitted.units_total
     done = queue.get(submitted.id)
-    assert done is not None and done.status is Status.SUCCEEDED and done.runs_done == 4
+    assert done is not None and done.status is Status.SUCCEEDED
+    assert done.units_done == done.units_total and done.runs_done == done.runs_total
     expected = year_scan(study(YEAR_SCAN).request, step_min=120, sigma_shifts=[-1.0, 0.0, 1.0], day_step=60)
     assert without_kind(queue.result(submitted.id)) == expected
 
 
-def test_best_start_is_one_unit_equal_to_one_process(queue: MissionQueue, settings: Settings) -> None:
+def test_best_start_is_one_unit_equal_to_one_process(queue: JobQueue, settings: Settings) -> None:
     from simcore.studies import best_start
 
     body = {"kind": "best-start", "request": small_request(runs=5).model_dump(mode="json"), "options": {"step_min": 90}}
-    submitted = queue.submit_study(study(body)).mission
+    submitted = submit_study(queue, body)
     assert drain_studies(settings) == 1
     assert without_kind(queue.result(submitted.id)) == best_start(study(body).request, step_min=90)
 
 
-def test_mission_workers_of_an_older_release_leave_study_units_alone(queue: MissionQueue) -> None:
-    queue.submit_study(study(YEAR_SCAN))
-    assert queue.claim("old-worker", limit=5) == []
-    (lease,) = queue.claim("new-worker", limit=5, kinds=tuple(JobKind))
-    assert lease.kind is JobKind.YEAR_SCAN and lease.unit is not None and len(lease.unit["dates"]) == 7
+def test_workers_of_an_older_release_leave_kinds_they_do_not_know_alone(make_queue: Any) -> None:
+    queue = make_queue(shard_runs=1000)
+    submit_study(queue, YEAR_SCAN)
+    assert queue.claim("old-worker", limit=5, kinds=("mission",)) == []
+    (lease,) = queue.claim("new-worker", limit=5)
+    assert lease.kind == "year-scan" and len(lease.spec["dates"]) == 7
 
 
-def test_a_cancelled_study_keeps_no_unit_result(queue: MissionQueue, engine: Engine) -> None:
-    submitted = queue.submit_study(study(YEAR_SCAN), shard_days=4).mission
-    first, second = queue.claim("w", limit=2, kinds=tuple(JobKind))
-    assert queue.complete_unit(first, first.compute_study_unit(), compute_s=0.1) is Completion.SHARD_DONE
+def test_a_cancelled_study_keeps_no_unit_result(make_queue: Any, engine: Engine) -> None:
+    queue = make_queue(shard_runs=80)  # 7 days of 12 to 24 flights: four or five days a unit, two units
+    submitted = submit_study(queue, YEAR_SCAN)
+    first, second = queue.claim("w", limit=2)
+    assert queue.complete(first, compute(first), compute_s=0.1) is Completion.UNIT_DONE
     view = queue.cancel(submitted.id)
-    assert view.status is Status.CANCELLED and view.runs_done == 1
+    assert view.status is Status.CANCELLED and view.units_done == 1 and view.runs_done == first.runs
     # The worker holding the other unit finds its lease gone: nothing is written.
     assert not queue.heartbeat(second, 0)
-    assert queue.complete_unit(second, second.compute_study_unit(), compute_s=0.1) is Completion.LOST
+    assert queue.complete(second, compute(second), compute_s=0.1) is Completion.LOST
     with engine.connect() as conn:
-        rows = conn.execute(select(shards.c.number, shards.c.status, shards.c.result).order_by(shards.c.number)).all()
+        rows = conn.execute(select(units.c.number, units.c.status, units.c.result).order_by(units.c.number)).all()
     assert [(n, s, r is None) for n, s, r in rows] == [(0, "succeeded", False), (1, "cancelled", True)]
     assert queue.result(submitted.id) is None
 
@@ -184,25 +197,25 @@ def test_a_cancelled_study_keeps_no_unit_result(queue: MissionQueue, engine: Eng
 def test_a_failing_unit_is_retried_then_fails_the_study_with_its_error(
     make_queue: Any, engine: Engine, database_url: str, clock: Any
 ) -> None:
-    queue = make_queue(max_attempts=2, backoff_base_s=1.0)
-    submitted = queue.submit_study(study(YEAR_SCAN), shard_days=4).mission
+    queue = make_queue(max_attempts=2, backoff_base_s=1.0, shard_runs=80)
+    submitted = submit_study(queue, YEAR_SCAN)
     # A unit naming a day that does not exist: its computation raises on every attempt.
     with engine.begin() as conn:
-        conn.execute(update(shards).where(shards.c.number == 1).values(unit={"dates": ["2026-02-30"]}))
-    settings = make_settings(database_url, max_attempts=2, backoff_base_s=1.0)
+        conn.execute(update(units).where(units.c.number == 1).values(spec={"dates": ["2026-02-30"]}))
+    settings = make_settings(database_url, max_attempts=2, backoff_base_s=1.0, shard_runs=80)
     worker = Worker(settings)
     worker.queue = queue
     for _ in range(2):
-        for lease in queue.claim("w", limit=2, kinds=tuple(JobKind)):
+        for lease in queue.claim("w", limit=2):
             worker.process(lease)
         clock.advance(5.0)
     view = queue.get(submitted.id)
     assert view is not None and view.status is Status.FAILED
     assert view.error is not None
-    assert "shard 1 failed after 2 attempts" in view.error and "day is out of range" in view.error
+    assert "unit 1 failed after 2 attempts" in view.error and "day is out of range" in view.error
     with engine.connect() as conn:
-        attempts = conn.execute(select(shards.c.attempts).where(shards.c.number == 1)).scalar_one()
-        succeeded = conn.execute(select(func.count()).where(shards.c.status == "succeeded")).scalar_one()
+        attempts = conn.execute(select(units.c.attempts).where(units.c.number == 1)).scalar_one()
+        succeeded = conn.execute(select(func.count()).where(units.c.status == "succeeded")).scalar_one()
     assert attempts == 2 and succeeded == 1
 
 
@@ -210,9 +223,9 @@ def test_a_failing_unit_is_retried_then_fails_the_study_with_its_error(
 def test_group_across_two_worker_processes_equals_run_group(database_url: str, engine: Engine, tmp_path: Path) -> None:
     # 20 runs per cloud type in shards of 7: 3 units per case, claimed by whichever process is free.
     settings = make_settings(database_url, shard_runs=7, heartbeat_s=0.2, poll_interval_s=0.05)
-    queue = MissionQueue(engine, settings)
-    submitted = queue.submit_study(study(CLOUD_GROUP)).mission
-    assert submitted.runs_total >= 6
+    queue = JobQueue(engine, settings)
+    submitted = submit_study(queue, CLOUD_GROUP)
+    assert submitted.units_total == 12
     workers = [start_sortie(["worker"], settings, tmp_path / f"worker-{n}.log") for n in (1, 2)]
     try:
         wait_for(lambda: queue.get(submitted.id).status is Status.SUCCEEDED, 120, "the study to finish")
@@ -220,8 +233,8 @@ def test_group_across_two_worker_processes_equals_run_group(database_url: str, e
         for process in workers:
             stop_group(process)
     with engine.connect() as conn:
-        states = conn.execute(select(shards.c.status, shards.c.attempts)).all()
-    assert states == [("succeeded", 1)] * submitted.runs_total
+        states = conn.execute(select(units.c.status, units.c.attempts)).all()
+    assert states == [("succeeded", 1)] * submitted.units_total
     expected = run_group("cloud-type", GroupOptions(runs=20))
     assert without_kind(queue.result(submitted.id)) == expected
 
@@ -257,22 +270,24 @@ def test_study_operations_conform_to_the_openapi_document(tmp_path: Path, method
 
 
 def test_0003_keeps_missions_and_reverts_without_studies(engine: Engine, settings: Settings) -> None:
+    from sqlalchemy import table
+
     from app.db import downgrade, upgrade
     from tests.service.conftest import drain
 
-    queue = MissionQueue(engine, settings)
-    mission = queue.submit(small_request(runs=6)).mission.id
+    queue = JobQueue(engine, settings)
+    mission = queue.submit("mission", small_request(runs=6)).job.id
     drain(settings)
     before = queue.result(mission)
-    mission_shards = submitted_shards = queue.get(mission).shards_total
-    submitted_shards += queue.submit_study(study(YEAR_SCAN), shard_days=2).mission.shards_total
+    mission_shards = submitted_shards = queue.get(mission).units_total
+    submitted_shards += submit_study(queue, YEAR_SCAN).units_total
     downgrade(engine, "0002")
     with engine.connect() as conn:
         # Only the mission and its shards remain; the study and its units are gone.
-        assert conn.execute(select(func.count()).select_from(shards)).scalar_one() == mission_shards
-    assert submitted_shards == mission_shards + 4
+        assert conn.execute(select(func.count()).select_from(table("shards"))).scalar_one() == mission_shards
+    assert submitted_shards == mission_shards + 7
     upgrade(engine)
     view = queue.get(mission)
-    assert view is not None and view.kind is JobKind.MISSION and view.status is Status.SUCCEEDED
+    assert view is not None and view.kind == "mission" and view.status is Status.SUCCEEDED
     assert queue.result(mission) == before
-    assert queue.list_missions(kinds=(JobKind.YEAR_SCAN,))[0] == []
+    assert queue.list_jobs(("year-scan",))[0] == []

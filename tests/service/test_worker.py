@@ -8,8 +8,8 @@ import threading
 import pytest
 from sqlalchemy import Engine, func, select
 
-from app.models import Status, samples, shards
-from app.queue import MissionQueue
+from app.models import Status, unit_payloads, units
+from app.queue import JobQueue
 from tests.service.conftest import make_settings, small_request, wait_for
 from worker.loop import Worker
 
@@ -19,8 +19,8 @@ def test_cancelling_a_mission_stops_its_running_shard_between_chunks(
 ) -> None:
     # One shard of 50,000 runs takes seconds; the cancellation is seen within a heartbeat.
     settings = make_settings(database_url, shard_runs=50_000, heartbeat_s=0.1)
-    queue = MissionQueue(engine, settings)
-    mission = queue.submit(small_request(runs=50_000, clouds={"enabled": True})).mission
+    queue = JobQueue(engine, settings)
+    mission = queue.submit("mission", small_request(runs=50_000, clouds={"enabled": True})).job
     stop = threading.Event()
     worker = Worker(settings, stop)
     thread = threading.Thread(target=worker.run)
@@ -35,6 +35,6 @@ def test_cancelling_a_mission_stops_its_running_shard_between_chunks(
         thread.join(30)
     assert not thread.is_alive()
     with engine.connect() as conn:
-        assert conn.execute(select(shards.c.status)).scalars().all() == ["cancelled"]
-        assert conn.execute(select(func.count()).select_from(samples)).scalar_one() == 0
+        assert conn.execute(select(units.c.status)).scalars().all() == ["cancelled"]
+        assert conn.execute(select(func.count()).select_from(unit_payloads)).scalar_one() == 0
     assert queue.get(mission.id).status is Status.CANCELLED

@@ -7,14 +7,12 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Response, status
 from fastapi.concurrency import run_in_threadpool
-from fastapi.exceptions import RequestValidationError
 from fastapi.responses import StreamingResponse
 
-from app.admission import Refused, admit
 from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
 from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
-from app.models import Status
+from simcore.jobs.mission import samples_of
 from simcore.montecarlo import RunSamples
 from simcore.request import MissionRequest
 from simcore.result import MissionResult
@@ -26,10 +24,6 @@ _NOT_FINISHED: dict[int | str, dict[str, Any]] = {
     409: {"model": Problem, "description": "the mission has not succeeded (yet)"}
 }
 _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "description": "API key missing or wrong"}}
-
-
-def _invalid(loc: tuple[str, ...], message: str, value: Any, kind: str = "value_error") -> RequestValidationError:
-    return RequestValidationError([{"type": kind, "loc": loc, "msg": message, "input": value}])
 
 
 @router.post(
@@ -48,14 +42,7 @@ def submit_mission(
     request: MissionRequest, response: Response, queue: QueueDep, settings: SettingsDep
 ) -> MissionAccepted:
     """Queue a mission (202), or answer with an identical live or already computed one."""
-    try:
-        admit(request, settings)
-    except Refused as err:
-        raise _invalid(("body", *err.loc), err.message, err.value, kind=err.kind) from err
-    submission = queue.submit(request)
-    mission = submission.mission
-    if mission.status is Status.SUCCEEDED:
-        response.status_code = status.HTTP_200_OK
+    mission = jobs.submit(queue, settings, "mission", request, response)
     links = mission_links(mission.id)
     response.headers["Location"] = links.self
     return MissionAccepted(id=mission.id, status=mission.status.value, links=links)
@@ -79,7 +66,7 @@ async def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
     # The most frequent request (clients poll it): the database read is the only step that
     # leaves the event loop; checking the response model stays on it.
     view = await run_in_threadpool(queue.get, mission_id)
-    return MissionStatus.of(jobs.found(jobs.MISSION, view, mission_id))
+    return MissionStatus.of(jobs.found(jobs.MISSION, queue, view, mission_id))
 
 
 @router.get("/{mission_id}/result", response_model=MissionResult, responses={**_NOT_FOUND, **_NOT_FINISHED})
@@ -113,7 +100,7 @@ def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
     """Per-run flight times of a succeeded mission as CSV."""
     jobs.succeeded(jobs.MISSION, queue, mission_id)
     return StreamingResponse(
-        _csv(queue.samples(mission_id)),
+        _csv(samples_of(queue.outputs(mission_id))),
         media_type="text/csv",
         headers={"Content-Disposition": f'attachment; filename="{mission_id}-samples.csv"'},
     )

@@ -6,45 +6,18 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Response, status
 from fastapi.concurrency import run_in_threadpool
-from fastapi.exceptions import RequestValidationError
 
-from app.admission import Refused, admit
 from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
 from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
-from app.models import Status
-from app.queue import MissionQueue
-from app.settings import Settings
-from app.studies import StudyRequest, study_figures
+from app.queue import JobQueue
+from app.studies import study_figures
+from simcore.studies.request import StudyRequest
 
 router = APIRouter(prefix="/api/v1/studies", tags=["studies"])
 
 _NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": Problem, "description": "no such study"}}
 _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "description": "API key missing or wrong"}}
-
-
-def _invalid(loc: tuple[str, ...], message: str, value: Any, kind: str = "value_error") -> RequestValidationError:
-    return RequestValidationError([{"type": kind, "loc": ("body", *loc), "msg": message, "input": value}])
-
-
-def admit_study(study: StudyRequest, settings: Settings) -> None:
-    """Raise the 422 for a schema-valid study this server will not queue, naming the field."""
-    if study.kind == "group" and study.group is None:
-        raise _invalid(("group",), "Field required when kind is 'group'", None, kind="missing")
-    if study.kind != "group" and study.group is not None:
-        raise _invalid(("group",), "Only allowed when kind is 'group'", study.group)
-    runs = study.options.runs
-    if runs is not None and runs > settings.max_runs_per_request:
-        raise _invalid(
-            ("options", "runs"),
-            f"Input should be less than or equal to {settings.max_runs_per_request} on this server",
-            runs,
-            kind="less_than_equal",
-        )
-    try:
-        admit(study.request, settings)
-    except Refused as err:
-        raise _invalid(("request", *err.loc), err.message, err.value, kind=err.kind) from err
 
 
 @router.post(
@@ -61,10 +34,7 @@ def admit_study(study: StudyRequest, settings: Settings) -> None:
 )
 def submit_study(study: StudyRequest, response: Response, queue: QueueDep, settings: SettingsDep) -> StudyAccepted:
     """Queue a study cut into work units (202), or answer with an identical live or already computed one."""
-    admit_study(study, settings)
-    view = queue.submit_study(study).mission
-    if view.status is Status.SUCCEEDED:
-        response.status_code = status.HTTP_200_OK
+    view = jobs.submit(queue, settings, study.kind, study, response)
     links = study_links(view.id)
     response.headers["Location"] = links.self
     return StudyAccepted(id=view.id, status=view.status.value, links=links)
@@ -85,7 +55,7 @@ def list_studies(
 @router.get("/{study_id}", response_model=StudyStatus, responses=_NOT_FOUND)
 async def get_study(study_id: str, queue: QueueDep) -> StudyStatus:
     """Status, progress (work units done of total), timestamps, error and request of a study."""
-    return StudyStatus.of(jobs.found(jobs.STUDY, await run_in_threadpool(queue.get, study_id), study_id))
+    return StudyStatus.of(jobs.found(jobs.STUDY, queue, await run_in_threadpool(queue.get, study_id), study_id))
 
 
 @router.get(
@@ -107,7 +77,7 @@ def get_study_figures(study_id: str, queue: QueueDep) -> StudyFigures:
     return StudyFigures(figures=study_figures(_answer(queue, study_id)))
 
 
-def _answer(queue: MissionQueue, study_id: str) -> dict[str, Any]:
+def _answer(queue: JobQueue, study_id: str) -> dict[str, Any]:
     jobs.succeeded(jobs.STUDY, queue, study_id)
     result = queue.result(study_id)
     assert result is not None

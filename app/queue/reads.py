@@ -1,0 +1,155 @@
+"""Reading the queue: a job's view (one statement), pages of jobs, results and unit outputs, liveness."""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import datetime as dt
+from collections.abc import Sequence
+from typing import Any
+
+from sqlalchemy import Row, and_, bindparam, case, func, or_, select, text, true
+
+from app.models import Status, job_results, jobs, unit_payloads, units, workers
+from app.queue.base import JobView, QueueBase
+from simcore.jobs import UnitOutput
+
+
+class InvalidCursor(ValueError):
+    pass
+
+
+def encode_cursor(created_at: dt.datetime, job_id: str) -> str:
+    return base64.urlsafe_b64encode(f"{created_at.isoformat()}|{job_id}".encode()).decode()
+
+
+def decode_cursor(cursor: str) -> tuple[dt.datetime, str]:
+    try:
+        stamp, job_id = base64.urlsafe_b64decode(cursor.encode()).decode().split("|")
+        created_at = dt.datetime.fromisoformat(stamp)
+    except (binascii.Error, UnicodeError, ValueError) as err:
+        raise InvalidCursor("not a cursor returned by this API") from err
+    if created_at.tzinfo is None:
+        raise InvalidCursor("not a cursor returned by this API")
+    return created_at, job_id
+
+
+_VIEW_COLUMNS = (
+    jobs.c.id,
+    jobs.c.kind,
+    jobs.c.status,
+    jobs.c.label,
+    jobs.c.request_hash,
+    jobs.c.runs_total,
+    jobs.c.created_at,
+    jobs.c.started_at,
+    jobs.c.finished_at,
+    jobs.c.error,
+    jobs.c.request,
+    jobs.c.summary,
+)
+
+# Built once: on SQLite, building a select (and its cache key) costs more than running it.
+_runs_done = func.coalesce(func.sum(units.c.runs_done), 0)
+_units_done = func.coalesce(func.sum(case((units.c.status == Status.SUCCEEDED, 1), else_=0)), 0)
+_progress = (  # one pass over one job's units; an aggregate without GROUP BY gives a row even for none
+    select(_runs_done.label("runs_done"), func.count().label("units_total"), _units_done.label("units_done"))
+    .where(units.c.job_id == bindparam("job_id"))
+    .subquery("progress")
+)
+_ONE_JOB = (
+    select(*_VIEW_COLUMNS, _progress.c.runs_done, _progress.c.units_total, _progress.c.units_done)
+    .select_from(jobs.join(_progress, true()))
+    .where(jobs.c.id == bindparam("job_id"))
+)
+
+
+def _per_job(aggregate: Any) -> Any:
+    return select(aggregate).where(units.c.job_id == jobs.c.id).scalar_subquery()
+
+
+_JOBS = select(
+    *_VIEW_COLUMNS,
+    _per_job(_runs_done).label("runs_done"),
+    _per_job(func.count()).label("units_total"),
+    _per_job(_units_done).label("units_done"),
+)
+
+
+def _view(row: Row[Any]) -> JobView:
+    values = row._asdict()
+    values["status"] = Status(values["status"])
+    for name in ("runs_done", "units_total", "units_done"):
+        values[name] = int(values[name])
+    return JobView(**values)
+
+
+class Reads(QueueBase):
+    """The read side of the queue."""
+
+    def get(self, job_id: str) -> JobView | None:
+        with self.engine.connect() as conn:
+            row = conn.execute(_ONE_JOB, {"job_id": job_id}).first()
+        return None if row is None else _view(row)
+
+    def list_jobs(
+        self,
+        kinds: Sequence[str],
+        status: Status | None = None,
+        limit: int = 50,
+        cursor: str | None = None,
+    ) -> tuple[list[JobView], str | None]:
+        """Jobs of ``kinds`` newest first; the second value is the cursor of the next page (``None``: last page)."""
+        query = (
+            _JOBS.where(jobs.c.kind.in_(list(kinds)))
+            .order_by(jobs.c.created_at.desc(), jobs.c.id.desc())
+            .limit(limit + 1)
+        )
+        if status is not None:
+            query = query.where(jobs.c.status == status)
+        if cursor is not None:
+            created_at, job_id = decode_cursor(cursor)
+            query = query.where(
+                or_(jobs.c.created_at < created_at, and_(jobs.c.created_at == created_at, jobs.c.id < job_id))
+            )
+        with self.engine.connect() as conn:
+            rows = conn.execute(query).all()
+        views = [_view(row) for row in rows[:limit]]
+        next_cursor = encode_cursor(views[-1].created_at, views[-1].id) if len(rows) > limit else None
+        return views, next_cursor
+
+    def has_jobs(self, kinds: Sequence[str]) -> bool:
+        """Whether any job of ``kinds``, in any state, is stored."""
+        with self.engine.connect() as conn:
+            return conn.execute(select(jobs.c.id).where(jobs.c.kind.in_(list(kinds))).limit(1)).first() is not None
+
+    def result(self, job_id: str) -> dict[str, Any] | None:
+        """The stored result of a succeeded job."""
+        with self.engine.connect() as conn:
+            return conn.execute(select(job_results.c.result).where(job_results.c.job_id == job_id)).scalar()
+
+    def outputs(self, job_id: str) -> list[UnitOutput]:
+        """The outputs of the job's finished units, in unit order."""
+        with self.engine.connect() as conn:
+            return read_outputs(conn, job_id)
+
+    def last_worker_heartbeat(self) -> dt.datetime | None:
+        with self.engine.connect() as conn:
+            return conn.execute(select(func.max(workers.c.heartbeat_at))).scalar()
+
+    def ping(self) -> None:
+        with self.engine.connect() as conn:
+            conn.execute(text("SELECT 1"))
+
+
+def read_outputs(conn: Any, job_id: str) -> list[UnitOutput]:
+    """The outputs of a job's succeeded units, in unit order."""
+    rows = conn.execute(
+        select(units.c.spec, units.c.result, unit_payloads.c.payload)
+        .select_from(units.outerjoin(unit_payloads, unit_payloads.c.unit_id == units.c.id))
+        .where(units.c.job_id == job_id, units.c.status == Status.SUCCEEDED)
+        .order_by(units.c.number)
+    ).all()
+    return [
+        UnitOutput(spec, result or {}, None if payload is None else bytes(payload)) for spec, result, payload in rows
+    ]
