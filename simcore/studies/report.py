@@ -1,10 +1,10 @@
-"""The study report: every figure of the study groups, a table of headline numbers, CSV tables.
+"""The study report: the groups' figures on one page, a table of headline numbers, CSV tables.
 
 Pure functions from the groups' answers (:func:`simcore.studies.groups.merge`) to text: the HTML
-page (Plotly figures; plotly.js is inlined, so the page needs no network), and CSV tables per
-group. Each figure's data is embedded as a JSON block (``<script type="application/json"
-class="figure-data">``) that the page renders with ``Plotly.newPlot``, so the figures can be read
-back by machines as well.
+page (the figures of :mod:`simcore.studies.figures`; plotly.js is inlined, so the page needs no
+network), and CSV tables per group. Each figure's data is embedded as a JSON block (``<script
+type="application/json" class="figure-data">``) that the page renders with ``Plotly.newPlot``, so
+the figures can be read back by machines as well.
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from __future__ import annotations
 import csv
 import html
 import io
-import itertools
 import json
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -22,21 +21,9 @@ from plotly.offline import get_plotlyjs
 
 from simcore import MODEL_VERSION
 from simcore.calibration import BEST_CLEAR_SKY_DATE, BEST_CLEAR_SKY_MIN, BEST_CLEAR_SKY_START
+from simcore.studies.figures import FAMILIES, FONT_FAMILY, FOREGROUND, GRID, group_figures
 from simcore.studies.year_scan import shift_key
 
-#: Plotly layout template of every figure.
-TEMPLATE = "plotly_white"
-#: Fill opacity of the α_σ bands, from the widest (|α_σ| = 3) inwards.
-BAND_OPACITY = (0.12, 0.18, 0.26)
-#: Colour of the yearly curves and their bands (RGB).
-CURVE_RGB = "31, 119, 180"
-#: Groups whose answer is a family of Monte Carlo cases, with their titles.
-FAMILIES = {
-    "realistic-atmosphere": "Realistic atmosphere",
-    "variable-atmosphere": "Variable atmosphere",
-    "extreme-atmosphere": "Extreme atmosphere",
-    "cloud-type": "Cloud type",
-}
 _STATS = ("min", "p05", "p25", "median", "mean", "p75", "p95", "max")
 _BOX_KEYS = ("min", "lower_whisker", "q1", "median", "q3", "upper_whisker", "max", "mean", "outliers")
 
@@ -44,151 +31,6 @@ _BOX_KEYS = ("min", "lower_whisker", "q1", "median", "q3", "upper_whisker", "max
 def _minutes_label(minutes: float) -> str:
     whole = int(minutes)
     return f"{minutes:.2f} min ({whole} min {round((minutes - whole) * 60.0):02d} s)"
-
-
-def _layout(title: str, x: str, y: str, **extra: Any) -> dict[str, Any]:
-    return {
-        "title": {"text": title},
-        "xaxis": {"title": {"text": x}},
-        "yaxis": {"title": {"text": y}},
-        "template": TEMPLATE,
-        **extra,
-    }
-
-
-def heatmap_figure(scan: dict[str, Any], title: str) -> go.Figure:
-    """Flight time of every (day, start) instance at the median model: x day of year, y start time."""
-    grid = scan["grid"]
-    by_start = [list(column) for column in zip(*grid["flight_time_min"], strict=True)]
-    heatmap = go.Heatmap(
-        x=grid["day_of_year"],
-        y=grid["start_lst"],
-        z=by_start,
-        colorscale="Viridis",
-        colorbar={"title": {"text": "min"}},
-        hovertemplate="day %{x}, start %{y}: %{z:.1f} min<extra></extra>",
-    )
-    return go.Figure(heatmap, layout=_layout(title, "day of year", "start time [LST]"))
-
-
-def max_flight_figure(scan: dict[str, Any], title: str) -> go.Figure:
-    """The maximum clear-sky flight time per day (best start) with the α_σ bands."""
-    days = scan["days"]
-    x = [d["day_of_year"] for d in days]
-    fig = go.Figure(layout=_layout(title, "day of year", "maximum flight time [min]"))
-    shifts = {float(a) for a in scan["sigma_shifts"]}
-    widths = sorted({abs(a) for a in shifts if a != 0.0 and -a in shifts}, reverse=True)
-    for index, width in enumerate(widths):
-        low = [d["by_sigma_shift"][shift_key(-width)] for d in days]
-        high = [d["by_sigma_shift"][shift_key(width)] for d in days]
-        opacity = BAND_OPACITY[min(index, len(BAND_OPACITY) - 1)]
-        fig.add_trace(go.Scatter(x=x, y=low, mode="lines", line={"width": 0}, showlegend=False, hoverinfo="skip"))
-        fig.add_trace(
-            go.Scatter(
-                x=x,
-                y=high,
-                mode="lines",
-                line={"width": 0},
-                fill="tonexty",
-                fillcolor=f"rgba({CURVE_RGB}, {opacity})",
-                name=f"α_σ = ±{width:g}",
-            )
-        )
-    median = [d["max_flight_time_min"] for d in days]
-    line = {"color": f"rgb({CURVE_RGB})"}
-    fig.add_trace(go.Scatter(x=x, y=median, mode="lines", name="median model (α_σ = 0)", line=line))
-    return fig
-
-
-def survival_figure(cases: Sequence[dict[str, Any]], title: str) -> go.Figure:
-    """A survival-curve family S(t) = P(flight time ≥ t), one line per case."""
-    fig = go.Figure(layout=_layout(title, "t [min]", "P(still flying at t)", yaxis_range=[0.0, 1.02]))
-    for case in cases:
-        s = case["result"]["survival"]
-        fig.add_trace(go.Scatter(x=s["t_min"], y=s["probability"], mode="lines", name=case["label"]))
-    return fig
-
-
-def histogram_figure(cases: Sequence[dict[str, Any]], title: str) -> go.Figure:
-    """Flight-time distributions in 1-min bins, one bar series per case."""
-    layout = _layout(title, "flight time [min]", "probability per 1-min bin", barmode="overlay")
-    fig = go.Figure(layout=layout)
-    for case in cases:
-        h = case["result"]["histogram"]
-        edges = h["bin_edges_min"]
-        centres = [0.5 * (a + b) for a, b in itertools.pairwise(edges)]
-        fig.add_trace(go.Bar(x=centres, y=h["probability"], width=1.0, name=case["label"], opacity=0.6))
-    return fig
-
-
-def box_figure(boxes: Sequence[dict[str, Any]], title: str) -> go.Figure:
-    """Box plots of the flight-time change [%] against solar coverage (precomputed Tukey statistics)."""
-    stats = [b["change_pct"] for b in boxes]
-    box = go.Box(
-        x=[f"{b['solar_coverage']:g}" for b in boxes],
-        q1=[s["q1"] for s in stats],
-        median=[s["median"] for s in stats],
-        q3=[s["q3"] for s in stats],
-        lowerfence=[s["lower_whisker"] for s in stats],
-        upperfence=[s["upper_whisker"] for s in stats],
-        mean=[s["mean"] for s in stats],
-        name="flight-time change",
-    )
-    return go.Figure(box, layout=_layout(title, "solar coverage α_S", "change of flight time [%]"))
-
-
-def design_maxima_figure(designs: Sequence[dict[str, Any]], title: str) -> go.Figure:
-    """Maximum clear-sky flight time across the year against solar coverage, per battery."""
-    fig = go.Figure(layout=_layout(title, "solar coverage α_S", "maximum clear-sky flight time [min]"))
-    for capacity in sorted({d["battery_capacity_ah"] for d in designs}):
-        rows = sorted((d for d in designs if d["battery_capacity_ah"] == capacity), key=lambda d: d["solar_coverage"])
-        x = [d["solar_coverage"] for d in rows]
-        optimised = [d["year"]["optimised"]["flight_time_min"] for d in rows]
-        noon = [d["year"]["solar_noon"]["flight_time_min"] for d in rows]
-        label = f"Q = {capacity:g} Ah"
-        fig.add_trace(go.Scatter(x=x, y=optimised, mode="lines+markers", name=f"{label}, optimised start"))
-        fig.add_trace(
-            go.Scatter(x=x, y=noon, mode="lines+markers", line={"dash": "dash"}, name=f"{label}, solar-noon start")
-        )
-    return fig
-
-
-def group_figures(result: dict[str, Any]) -> list[tuple[str, go.Figure]]:
-    """(figure id, figure) of every figure of one group's answer."""
-    name = result["group"]
-    if name == "clear-sky-year":
-        scan = result["year_scan"]
-        return [
-            ("year-heatmap", heatmap_figure(scan, "Clear-sky flight time by day and start (median model)")),
-            ("year-max", max_flight_figure(scan, "Maximum clear-sky flight time per day")),
-        ]
-    if name in FAMILIES:
-        out = [(f"{name}-survival", survival_figure(result["cases"], f"{FAMILIES[name]}: survival"))]
-        if name == "cloud-type":
-            histogram = histogram_figure(result["cases"], "Flight-time distribution per cloud type")
-            out.append((f"{name}-histogram", histogram))
-        return out
-    if name == "solar-area-battery":
-        designs = result["designs"]
-        daily = [{"label": d["label"], "result": d["daily"]} for d in designs]
-        return [
-            (f"{name}-max", design_maxima_figure(designs, "Maximum clear-sky flight time across the year")),
-            (f"{name}-survival", survival_figure(daily, "Daily Monte Carlo per design: survival")),
-        ]
-    if name in ("battery-uncertainty", "pv-uncertainty"):
-        what = "battery" if name == "battery-uncertainty" else "PV efficiency"
-        return [(f"{name}-box", box_figure(result["boxes"], f"Flight-time change under {what} uncertainty"))]
-    out = []
-    for year in result["years"]:
-        tag = f"Q{year['battery_capacity_ah']:g}"
-        scan = year["year_scan"]
-        out.append((f"{name}-max-{tag}", max_flight_figure(scan, f"{year['label']}: maximum clear-sky flight time")))
-        out.append((f"{name}-heatmap-{tag}", heatmap_figure(scan, f"{year['label']}: clear-sky flight time")))
-    for family in result["realistic"]:
-        tag = f"Q{family['battery_capacity_ah']:g}"
-        title = f"Realistic atmosphere at α_S = {family['solar_coverage']:g}, {family['label']}: survival"
-        out.append((f"{name}-survival-{tag}", survival_figure(family["cases"], title)))
-    return out
 
 
 def _year_headline(group: str, label: str, scan: dict[str, Any]) -> list[tuple[str, str, str]]:
@@ -248,18 +90,20 @@ def _table(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
     return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
 
 
-_STYLE = """
-body { font-family: system-ui, sans-serif; margin: 2rem auto; max-width: 1100px; color: #222; }
-table { border-collapse: collapse; margin: 1rem 0; font-size: 0.9rem; }
-th, td { border: 1px solid #ccc; padding: 0.3rem 0.6rem; text-align: left; vertical-align: top; }
-th { background: #f3f3f3; }
-.figure { height: 480px; margin: 1rem 0 2rem; }
+# The page in the figures' font and colours, so the figures sit on it as on the dashboard.
+_STYLE = f"""
+body {{ font-family: {FONT_FAMILY}; margin: 2rem auto; max-width: 1100px; color: {FOREGROUND}; }}
+table {{ border-collapse: collapse; margin: 1rem 0; font-size: 0.9rem; }}
+th, td {{ border: 1px solid {GRID}; padding: 0.3rem 0.6rem; text-align: left; vertical-align: top; }}
+th {{ background: #f6f8fa; }}
+.figure {{ height: 480px; margin: 1rem 0 2rem; }}
 """
 
 _RENDER = """
 document.querySelectorAll("script.figure-data").forEach(function (block) {
   var spec = JSON.parse(block.textContent);
-  Plotly.newPlot(block.dataset.target, spec.data, spec.layout, {responsive: true});
+  var config = {responsive: true, displaylogo: false, displayModeBar: "hover"};
+  Plotly.newPlot(block.dataset.target, spec.data, spec.layout, config);
 });
 """
 

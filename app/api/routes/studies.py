@@ -15,7 +15,8 @@ from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, St
 from app.models import Status
 from app.queue import MissionQueue
 from app.settings import Settings
-from app.studies import StudyRequest, study_figures
+from app.studies import StudyRequest
+from simcore.studies.figures import study_figures
 
 router = APIRouter(prefix="/api/v1/studies", tags=["studies"])
 
