@@ -1,5 +1,6 @@
-// Shared by every dashboard page: the REST client (with the optional API key), formatting,
-// and the flattening of request JSON that the mission and compare pages diff.
+// Shared by every dashboard page: the REST client (with the optional API key), following live
+// state (poll) and paged lists (JobPages, syncRows), formatting, the flattening of request JSON
+// that the mission and compare pages diff, and the plots' theme.
 
 const KEY_STORAGE = "sortie.apiKey";
 
@@ -8,6 +9,13 @@ export class ApiError extends Error {
     super(describePayload(status, payload));
     this.status = status;
     this.payload = payload;
+  }
+}
+
+/** The server could not be reached (offline, refused, cut off): fetch itself failed. */
+export class NetworkError extends Error {
+  constructor(cause) {
+    super("the server could not be reached", { cause });
   }
 }
 
@@ -55,8 +63,14 @@ export async function api(path, { method = "GET", body } = {}) {
     headers["Content-Type"] = "application/json";
     init.body = typeof body === "string" ? body : JSON.stringify(body);
   }
-  const response = await fetch(path, init);
-  const text = await response.text();
+  let response;
+  let text;
+  try {
+    response = await fetch(path, init);
+    text = await response.text();
+  } catch (error) {
+    throw new NetworkError(error);
+  }
   let data = null;
   if (text) {
     try {
@@ -71,6 +85,10 @@ export async function api(path, { method = "GET", body } = {}) {
 
 export function missionPath(id, suffix = "") {
   return `/api/v1/missions/${encodeURIComponent(id)}${suffix}`;
+}
+
+export function studyPath(id, suffix = "") {
+  return `/api/v1/studies/${encodeURIComponent(id)}${suffix}`;
 }
 
 /** The API-key box in the header, shown when the server has keys configured. */
@@ -142,6 +160,254 @@ export function shortId(id) {
 
 export const LIVE = new Set(["queued", "running"]);
 
+// ---------------------------------------------------------------- following live state
+
+/** Whether a failed call may succeed if tried again: the network, a 5xx, or "wait" (408, 429). */
+export function isTransient(error) {
+  if (error instanceof NetworkError) return true;
+  return error instanceof ApiError && (error.status >= 500 || error.status === 408 || error.status === 429);
+}
+
+/** What a page says when a call failed: "Could not load the missions: …; retrying in 4 s." */
+export function failureText(what, error, retryMs) {
+  const retry = retryMs === null ? "" : `; retrying in ${Math.max(1, Math.round(retryMs / 1000))} s`;
+  return `Could not ${what}: ${error.message.replace(/\.$/, "")}${retry}.`;
+}
+
+/**
+ * Follow live state: call `step()` again and again, never two at once, each after the delay the
+ * previous call chose.
+ *
+ * `step` is async and resolves to the milliseconds to wait before the next call (short while
+ * something is live, long when idle), or to null when there is nothing more to follow. While the
+ * tab is hidden no step runs; one runs as soon as it is visible again. A transient failure
+ * (`isTransient`: the network, a 5xx) is shown with `onError(error, retryMs)` and tried again after
+ * a delay that doubles from `retryMs` up to `maxRetryMs`; the first success after it calls
+ * `onRecover()`. Any other failure (a 404, a bug) is shown with `onError(error, null)` and ends the
+ * polling; a bug is rethrown as well, so it reaches the console.
+ *
+ * Returns `{wake, stop}`: `wake()` runs a step now (right after the running one, if any), e.g.
+ * after the user changed something; `stop()` ends the polling.
+ */
+export function poll(step, { onError = () => {}, onRecover = () => {}, retryMs = 1000, maxRetryMs = 30_000 } = {}) {
+  let timer = null;
+  let running = false;
+  let rerun = false; // woken while a step was running
+  let owed = false; // a step fell due while the tab was hidden
+  let failures = 0;
+  let stopped = false;
+  const hidden = () => document.visibilityState === "hidden";
+
+  function failed(error) {
+    if (!isTransient(error)) {
+      onError(error, null);
+      if (!(error instanceof ApiError)) {
+        setTimeout(() => {
+          throw error;
+        });
+      }
+      return null;
+    }
+    failures += 1;
+    const wait = Math.min(maxRetryMs, retryMs * 2 ** (failures - 1));
+    onError(error, wait);
+    return wait;
+  }
+
+  async function run() {
+    clearTimeout(timer);
+    timer = null;
+    if (stopped) return;
+    if (running) {
+      rerun = true;
+      return;
+    }
+    if (hidden()) {
+      owed = true;
+      return;
+    }
+    owed = false;
+    running = true;
+    let wait;
+    try {
+      wait = await step();
+      if (failures && !stopped) onRecover();
+      failures = 0;
+    } catch (error) {
+      wait = stopped ? null : failed(error);
+    } finally {
+      running = false;
+    }
+    if (stopped) return;
+    if (wait === null || wait === undefined) {
+      stop();
+      return;
+    }
+    if (rerun) wait = 0;
+    rerun = false;
+    timer = setTimeout(run, wait);
+  }
+
+  function onVisibility() {
+    if (!hidden()) {
+      if (owed) run();
+    } else if (timer !== null) {
+      clearTimeout(timer);
+      timer = null;
+      owed = true;
+    }
+  }
+
+  function stop() {
+    stopped = true;
+    clearTimeout(timer);
+    timer = null;
+    document.removeEventListener("visibilitychange", onVisibility);
+  }
+
+  document.addEventListener("visibilitychange", onVisibility);
+  run();
+  return { wake: run, stop };
+}
+
+// ---------------------------------------------------------------- lists of jobs
+
+/** The API's largest page of a list. */
+export const MAX_PAGE = 500;
+/** Pages one refresh reads at most while catching up (see JobPages.refresh). */
+const MAX_CATCH_UP_PAGES = 5;
+
+/** Rows per page of a list: the page's own `?limit=` (1–500, as the API's), else `fallback`. */
+export function pageSize(fallback) {
+  const asked = Number(new URLSearchParams(window.location.search).get("limit"));
+  return Number.isInteger(asked) && asked >= 1 ? Math.min(asked, MAX_PAGE) : fallback;
+}
+
+/**
+ * A list of jobs, newest first, read along `next_cursor` (`GET /api/v1/missions`, `/studies`).
+ *
+ * `refresh()` re-reads the newest page, and the pages after it as far as rows shown are still
+ * live; `loadOlder()` appends the next older page. Rows are merged by id and keep their order,
+ * so rows pushed off the newest page by new jobs stay where they were, and "older" continues
+ * from the oldest row shown (`hasOlder`). The two never run at once.
+ */
+export class JobPages {
+  constructor(path, { pageSize: size = 50, params = {} } = {}) {
+    this.path = path;
+    this.pageSize = size;
+    this.params = params;
+    this.byId = new Map();
+    this.order = [];
+    this.tail = undefined; // cursor after the oldest row shown; null: there is nothing older
+    this.busy = Promise.resolve();
+  }
+
+  get items() {
+    return this.order.map((id) => this.byId.get(id));
+  }
+
+  get hasOlder() {
+    return typeof this.tail === "string";
+  }
+
+  refresh() {
+    return this.exclusive(() => this.readNewest());
+  }
+
+  loadOlder() {
+    return this.exclusive(() => this.readOlder());
+  }
+
+  exclusive(task) {
+    const done = this.busy.then(task);
+    this.busy = done.catch(() => {});
+    return done;
+  }
+
+  async read(cursor, limit) {
+    const query = new URLSearchParams({ ...this.params, limit: String(limit) });
+    if (cursor) query.set("cursor", cursor);
+    const { data } = await api(`${this.path}?${query}`);
+    return data;
+  }
+
+  async readNewest() {
+    const shown = new Set(this.order);
+    const live = new Set(this.order.filter((id) => LIVE.has(this.byId.get(id).status)));
+    const fresh = [];
+    const seen = new Set();
+    let joined = shown.size === 0; // the pages read meet the rows shown: nothing in between is missed
+    let cursor = null;
+    let pages = 0;
+    do {
+      // The newest page at the list's size; pages after it only to bring shown rows up to date.
+      const data = await this.read(cursor, pages === 0 ? this.pageSize : MAX_PAGE);
+      pages += 1;
+      for (const item of data.items) {
+        if (seen.has(item.id)) continue;
+        seen.add(item.id);
+        fresh.push(item);
+        if (shown.has(item.id)) joined = true;
+        live.delete(item.id);
+      }
+      cursor = data.next_cursor;
+    } while (cursor && pages < MAX_CATCH_UP_PAGES && (!joined || live.size > 0));
+
+    const oldest = this.order[this.order.length - 1];
+    let order = fresh.map((item) => item.id);
+    if (oldest !== undefined && seen.has(oldest)) {
+      order = order.slice(0, order.indexOf(oldest) + 1); // what lies beyond stays behind "older"
+    } else if (!cursor) {
+      this.tail = null; // read to the end: these are all the jobs
+    } else if (joined && oldest !== undefined) {
+      order = order.concat(this.order.filter((id) => !seen.has(id)));
+    } else {
+      this.tail = cursor; // nothing shown yet, or more new jobs than we read: start again from here
+    }
+    const kept = new Set(order);
+    for (const item of fresh) if (kept.has(item.id)) this.byId.set(item.id, item);
+    for (const id of [...this.byId.keys()]) if (!kept.has(id)) this.byId.delete(id);
+    this.order = order;
+    return this.items;
+  }
+
+  async readOlder() {
+    if (!this.hasOlder) return this.items;
+    const data = await this.read(this.tail, this.pageSize);
+    for (const item of data.items) {
+      if (!this.byId.has(item.id)) this.order.push(item.id);
+      this.byId.set(item.id, item);
+    }
+    this.tail = data.next_cursor;
+    return this.items;
+  }
+}
+
+/**
+ * Show `items` as the children of `container`, in order, one per id: a known row is updated in
+ * place (so focus, selection, checkbox state and scroll survive), a new one is built, the row
+ * of an id no longer listed is removed. `rows` maps id → {row, …} from `build(item)`.
+ */
+export function syncRows(container, rows, items, { build, update = () => {}, removed = () => {} }) {
+  items.forEach((item, index) => {
+    let entry = rows.get(item.id);
+    if (!entry) {
+      entry = build(item);
+      rows.set(item.id, entry);
+    }
+    update(entry, item);
+    // Move a row only when it is out of place: moving a row would blur a focused button in it.
+    if (container.children[index] !== entry.row) container.insertBefore(entry.row, container.children[index] || null);
+  });
+  const listed = new Set(items.map((item) => item.id));
+  for (const [id, entry] of rows) {
+    if (listed.has(id)) continue;
+    entry.row.remove();
+    rows.delete(id);
+    removed(id);
+  }
+}
+
 // ---------------------------------------------------------------- request JSON
 
 /** {a: {b: 1}, c: [1, 2]} → Map {"a.b" → 1, "c" → [1, 2]}: leaves of a request, arrays kept whole. */
@@ -208,8 +474,36 @@ export function baseLayout(theme, extra = {}) {
 export const PLOT_CONFIG = {
   responsive: true,
   displaylogo: false,
+  displayModeBar: "hover",
   modeBarButtonsToRemove: ["lasso2d", "select2d"],
 };
+
+/** Top margin that holds the toolbar (shown on hover) above the plot rather than over it. */
+const TOOLBAR_MARGIN = 32;
+
+/**
+ * The layout of a figure built by the server (simcore's study figures, drawn in the dashboard's
+ * style for its light theme) in the page's theme: fonts, text, grid, axis and marker colours from
+ * `theme`; the title left out (the page shows it as the figure's caption, where it can wrap);
+ * the legend across, below the plot; room for the toolbar above it.
+ */
+export function themedLayout(layout, theme) {
+  const axis = { gridcolor: theme.grid, zerolinecolor: theme.grid, linecolor: theme.muted };
+  const themed = {
+    ...layout,
+    title: { text: "" },
+    font: { ...layout.font, family: theme.font, color: theme.fg },
+    hoverlabel: { ...layout.hoverlabel, font: { family: theme.font } },
+    margin: { l: 64, r: 16, b: 56, ...layout.margin, t: TOOLBAR_MARGIN },
+    legend: { ...layout.legend, orientation: "h", x: 0, xanchor: "left", y: 0, yanchor: "bottom", yref: "container" },
+    // The server's shapes and annotations mark a point of interest (the best start).
+    shapes: (layout.shapes || []).map((shape) => ({ ...shape, line: { ...shape.line, color: theme.marker } })),
+    annotations: (layout.annotations || []).map((note) => ({ ...note, font: { ...note.font, color: theme.marker } })),
+  };
+  const axes = Object.keys(layout).filter((key) => /^[xy]axis\d*$/.test(key));
+  for (const key of new Set(["xaxis", "yaxis", ...axes])) themed[key] = { ...layout[key], ...axis };
+  return themed;
+}
 
 /** Colour-blind-safe (Okabe–Ito) colours and dashes, so curves differ by more than colour. */
 export const SERIES_COLORS = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442"];

@@ -1,6 +1,7 @@
 // Compare missions: their survival curves on one plot, each named by what differs between the
 // requests (the paths whose values are not the same in all of them).
 import {
+  JobPages,
   PLOT_CONFIG,
   SERIES_COLORS,
   SERIES_DASHES,
@@ -8,6 +9,7 @@ import {
   baseLayout,
   differingPaths,
   element,
+  failureText,
   flatten,
   formatInterval,
   formatMinutes,
@@ -15,8 +17,10 @@ import {
   formatValue,
   initApiKey,
   missionPath,
+  pageSize,
   plotTheme,
   shortId,
+  syncRows,
 } from "./common.js";
 
 initApiKey();
@@ -131,26 +135,40 @@ async function compare() {
     (skipped.length ? ` Left out: ${skipped.join("; ")}.` : "");
 }
 
-async function choices() {
-  const list = document.getElementById("compare-choices");
-  try {
-    const { data } = await api("/api/v1/missions?status=succeeded&limit=200");
-    list.replaceChildren(
-      ...data.items.map((mission) => {
-        const inputId = `choose-${mission.id}`;
-        return element(
-          "li",
-          {},
-          element("input", { type: "checkbox", id: inputId, value: mission.id, checked: ids.includes(mission.id) }),
-          element("label", { for: inputId, text: ` ${mission.label || shortId(mission.id)}` }),
-        );
-      }),
-    );
-    document.getElementById("compare-choices-empty").hidden = data.items.length > 0;
-  } catch (error) {
-    list.replaceChildren(element("li", { text: `Could not load the missions: ${error.message}` }));
-  }
+// The picker: finished missions newest first, older ones page by page along next_cursor.
+const picker = new JobPages("/api/v1/missions", { pageSize: pageSize(100), params: { status: "succeeded" } });
+const choiceList = document.getElementById("compare-choices");
+const choiceRows = new Map();
+const more = document.getElementById("compare-more");
+
+function choice(mission) {
+  const inputId = `choose-${mission.id}`;
+  const row = element(
+    "li",
+    {},
+    element("input", { type: "checkbox", id: inputId, value: mission.id, checked: ids.includes(mission.id) }),
+    element("label", { for: inputId, text: ` ${mission.label || shortId(mission.id)}` }),
+  );
+  return { row };
 }
+
+function showChoices(items) {
+  syncRows(choiceList, choiceRows, items, { build: choice });
+  document.getElementById("compare-choices-empty").hidden = items.length > 0;
+  more.hidden = !picker.hasOlder;
+}
+
+async function choices(read) {
+  more.disabled = true;
+  try {
+    showChoices(await read());
+  } catch (error) {
+    document.getElementById("compare-choices-state").textContent = failureText("load the missions", error, null);
+  }
+  more.disabled = false;
+}
+
+more.addEventListener("click", () => choices(() => picker.loadOlder()));
 
 document.getElementById("compare-form").addEventListener("submit", (event) => {
   event.preventDefault();
@@ -158,5 +176,5 @@ document.getElementById("compare-form").addEventListener("submit", (event) => {
   window.location.assign(`/compare?ids=${chosen.map(encodeURIComponent).join(",")}`);
 });
 
-choices();
+choices(() => picker.refresh());
 compare();

@@ -5,6 +5,7 @@ import {
   api,
   baseLayout,
   element,
+  failureText,
   flatten,
   formatInteger,
   formatInterval,
@@ -15,6 +16,7 @@ import {
   initApiKey,
   missionPath,
   plotTheme,
+  poll,
   sameValue,
   shortId,
 } from "./common.js";
@@ -74,46 +76,24 @@ function showStatus(mission) {
   cancelButton.hidden = !live;
 }
 
-async function follow() {
-  let mission;
-  try {
-    ({ data: mission } = await api(missionPath(id)));
-  } catch (error) {
-    if (error.status === 404) {
-      badge.textContent = "not found";
-      statusLine.textContent = `There is no mission ${id}.`;
-      return;
-    }
-    statusLine.textContent = `Could not reach the server (${error.message}); retrying…`;
-    setTimeout(follow, POLL_MS * 3);
-    return;
-  }
+let doing = "load the mission";
+
+async function step() {
+  doing = "load the mission";
+  const { data: mission } = await api(missionPath(id));
   showStatus(mission);
   if (parametersBlock.hidden) {
     parameterTables(mission.request); // a mission's request never changes: drawn once
     parametersBlock.hidden = false;
   }
-  if (LIVE.has(mission.status)) {
-    setTimeout(follow, POLL_MS);
-  } else if (mission.status === "succeeded") {
-    try {
-      const { data: result } = await api(missionPath(id, "/result"));
-      showResult(result);
-    } catch (error) {
-      statusLine.textContent = `The mission finished but its result could not be loaded: ${error.message}`;
-    }
+  if (LIVE.has(mission.status)) return POLL_MS;
+  if (mission.status === "succeeded") {
+    doing = "load the result of the finished mission";
+    const { data: result } = await api(missionPath(id, "/result"));
+    showResult(result);
   }
+  return null;
 }
-
-cancelButton.addEventListener("click", async () => {
-  cancelButton.disabled = true;
-  try {
-    await api(missionPath(id), { method: "DELETE" });
-  } catch (error) {
-    statusLine.textContent = `Could not cancel: ${error.message}`;
-  }
-  cancelButton.disabled = false;
-});
 
 // ---------------------------------------------------------------- the result
 
@@ -313,4 +293,24 @@ function showResult(result) {
   });
 }
 
-follow();
+const follower = poll(step, {
+  onError: (error, retryMs) => {
+    if (error.status === 404) {
+      badge.textContent = "not found";
+      statusLine.textContent = `There is no mission ${id}.`;
+    } else {
+      statusLine.textContent = failureText(doing, error, retryMs);
+    }
+  },
+});
+
+cancelButton.addEventListener("click", async () => {
+  cancelButton.disabled = true;
+  try {
+    await api(missionPath(id), { method: "DELETE" });
+    follower.wake();
+  } catch (error) {
+    statusLine.textContent = failureText("cancel", error, null);
+  }
+  cancelButton.disabled = false;
+});

@@ -1,21 +1,25 @@
-// The missions list: newest first, polled while anything is queued or running.
+// The missions list: newest first, polled (faster while anything is queued or running), older
+// pages along the API's next_cursor.
 import {
+  JobPages,
   LIVE,
   api,
   element,
+  failureText,
   formatInteger,
   formatMinutes,
   formatPercent,
   formatTimestamp,
   initApiKey,
   missionPath,
+  pageSize,
+  poll,
   shortId,
+  syncRows,
 } from "./common.js";
 
 initApiKey();
 
-const PAGE = 50;
-const MAX_LIMIT = 500; // the API's largest page
 const LIVE_POLL_MS = 1000;
 const IDLE_POLL_MS = 5000;
 
@@ -25,8 +29,7 @@ const empty = document.getElementById("missions-empty");
 const more = document.getElementById("missions-more");
 const compareButton = document.getElementById("compare-selected");
 
-let limit = PAGE;
-let timer = null;
+const list = new JobPages("/api/v1/missions", { pageSize: pageSize(50) });
 const rows = new Map();
 const selected = new Set();
 
@@ -91,63 +94,38 @@ function updateRow(entry, mission) {
 }
 
 function render(items) {
-  const seen = new Set();
-  items.forEach((mission, index) => {
-    seen.add(mission.id);
-    let entry = rows.get(mission.id);
-    if (!entry) {
-      entry = buildRow(mission);
-      rows.set(mission.id, entry);
-    }
-    updateRow(entry, mission);
-    // Move a row only when it is out of place, so focus inside the table survives a refresh.
-    if (body.children[index] !== entry.row) body.insertBefore(entry.row, body.children[index] || null);
-  });
-  for (const [id, entry] of rows) {
-    if (seen.has(id)) continue;
-    entry.row.remove();
-    rows.delete(id);
-    selected.delete(id);
-  }
+  syncRows(body, rows, items, { build: buildRow, update: updateRow, removed: (id) => selected.delete(id) });
   empty.hidden = items.length > 0;
+  more.hidden = !list.hasOlder;
   updateCompareButton();
+  const running = items.filter((m) => LIVE.has(m.status)).length;
+  state.textContent = running ? `${running} mission${running === 1 ? "" : "s"} queued or running.` : "";
+  return running;
 }
 
-async function refresh() {
-  clearTimeout(timer);
-  let live = false;
-  try {
-    const { data } = await api(`/api/v1/missions?limit=${limit}`);
-    render(data.items);
-    more.hidden = !data.next_cursor || limit >= MAX_LIMIT;
-    live = data.items.some((m) => LIVE.has(m.status));
-    const running = data.items.filter((m) => LIVE.has(m.status)).length;
-    state.textContent = running ? `${running} mission${running === 1 ? "" : "s"} queued or running.` : "";
-  } catch (error) {
-    state.textContent = `Could not load the missions: ${error.message}`;
-  }
-  timer = setTimeout(refresh, live ? LIVE_POLL_MS : IDLE_POLL_MS);
-}
+const follower = poll(async () => (render(await list.refresh()) ? LIVE_POLL_MS : IDLE_POLL_MS), {
+  onError: (error, retryMs) => {
+    state.textContent = failureText("load the missions", error, retryMs);
+  },
+});
 
 async function cancelMission(id, button) {
   button.disabled = true;
   try {
     await api(missionPath(id), { method: "DELETE" });
+    follower.wake();
   } catch (error) {
-    state.textContent = `Could not cancel mission ${shortId(id)}: ${error.message}`;
+    state.textContent = failureText(`cancel mission ${shortId(id)}`, error, null);
   }
   button.disabled = false;
-  refresh();
 }
 
-more.addEventListener("click", () => {
-  limit = Math.min(limit + PAGE, MAX_LIMIT);
-  refresh();
+more.addEventListener("click", async () => {
+  more.disabled = true;
+  try {
+    render(await list.loadOlder());
+  } catch (error) {
+    state.textContent = failureText("load older missions", error, null);
+  }
+  more.disabled = false;
 });
-
-document.addEventListener("visibilitychange", () => {
-  if (document.visibilityState === "visible") refresh();
-  else clearTimeout(timer);
-});
-
-refresh();

@@ -1,6 +1,20 @@
-// The studies list (newest first, polled while anything is queued or running) and the form
-// that starts a study from the default case.
-import { LIVE, api, element, formatInteger, formatTimestamp, initApiKey, shortId } from "./common.js";
+// The studies list (newest first, polled faster while anything is queued or running, older pages
+// along the API's next_cursor) and the form that starts a study from the default case.
+import {
+  JobPages,
+  LIVE,
+  api,
+  element,
+  failureText,
+  formatInteger,
+  formatTimestamp,
+  initApiKey,
+  pageSize,
+  poll,
+  shortId,
+  studyPath,
+  syncRows,
+} from "./common.js";
 
 initApiKey();
 
@@ -10,65 +24,79 @@ const IDLE_POLL_MS = 5000;
 const body = document.getElementById("studies-body");
 const state = document.getElementById("studies-state");
 const empty = document.getElementById("studies-empty");
+const more = document.getElementById("studies-more");
 const form = document.getElementById("study-form");
 const formState = document.getElementById("study-form-state");
 const kind = document.getElementById("study-kind");
 const groupField = document.getElementById("study-group-field");
 const defaults = JSON.parse(document.getElementById("study-defaults").textContent);
 
-let timer = null;
+const list = new JobPages("/api/v1/studies", { pageSize: pageSize(50) });
+const rows = new Map();
 
-function studyPath(id) {
-  return `/api/v1/studies/${encodeURIComponent(id)}`;
-}
-
-function row(study) {
+function buildRow(study) {
   const name = study.label || shortId(study.id);
   const cancel = element("button", { type: "button", class: "danger small", text: "Cancel" });
   cancel.setAttribute("aria-label", `Cancel study ${name}`);
-  cancel.hidden = !LIVE.has(study.status);
   cancel.addEventListener("click", async () => {
     cancel.disabled = true;
     try {
       await api(studyPath(study.id), { method: "DELETE" });
+      follower.wake();
     } catch (error) {
-      state.textContent = `Could not cancel study ${shortId(study.id)}: ${error.message}`;
+      state.textContent = failureText(`cancel study ${shortId(study.id)}`, error, null);
     }
-    refresh();
+    cancel.disabled = false;
   });
-  const { units_done: done, units_total: total, fraction } = study.progress;
-  const bar = element("progress", { max: String(total), value: String(done) });
-  bar.setAttribute("aria-label", `${Math.round(fraction * 100)} % of the work units done`);
-  return element(
-    "tr",
-    { "data-study-id": study.id },
-    element("td", {}, element("a", { href: `/studies/${encodeURIComponent(study.id)}`, text: name })),
-    element("td", {}, element("time", { datetime: study.created_at, text: formatTimestamp(study.created_at) })),
-    element("td", {}, element("span", { class: `badge status-${study.status}`, text: study.status })),
-    element(
-      "td",
-      { class: "progress-cell" },
-      bar,
-      element("span", { text: `${formatInteger(done)} / ${formatInteger(total)}` }),
-    ),
-    element("td", {}, study.status === "failed" ? element("span", { text: study.error || "" }) : cancel),
-  );
+  const cells = {
+    name: element("td", {}, element("a", { href: `/studies/${encodeURIComponent(study.id)}`, text: name })),
+    created: element("td", {}, element("time", { datetime: study.created_at, text: formatTimestamp(study.created_at) })),
+    status: element("td", {}, element("span", { class: "badge" })),
+    progress: element("td", { class: "progress-cell" }, element("progress", { max: "1", value: "0" }), element("span")),
+    actions: element("td", {}, cancel, element("span", { class: "error-text" })),
+  };
+  const row = element("tr", { "data-study-id": study.id }, ...Object.values(cells));
+  return { row, cells, cancel };
 }
 
-async function refresh() {
-  clearTimeout(timer);
-  let live = false;
-  try {
-    const { data } = await api("/api/v1/studies?limit=100");
-    body.replaceChildren(...data.items.map(row));
-    empty.hidden = data.items.length > 0;
-    live = data.items.some((s) => LIVE.has(s.status));
-    state.textContent = "";
-  } catch (error) {
-    state.textContent = `Could not load the studies: ${error.message}`;
-  }
-  timer = setTimeout(refresh, live ? LIVE_POLL_MS : IDLE_POLL_MS);
+function updateRow({ cells, cancel }, study) {
+  const badge = cells.status.firstChild;
+  badge.textContent = study.status;
+  badge.className = `badge status-${study.status}`;
+  const { units_done: done, units_total: total, fraction } = study.progress;
+  const [bar, text] = cells.progress.children;
+  bar.max = total;
+  bar.value = done;
+  bar.setAttribute("aria-label", `${Math.round(fraction * 100)} % of the work units done`);
+  text.textContent = `${formatInteger(done)} / ${formatInteger(total)}`;
+  cancel.hidden = !LIVE.has(study.status);
+  cells.actions.lastChild.textContent = study.status === "failed" ? study.error || "" : "";
 }
+
+function render(items) {
+  syncRows(body, rows, items, { build: buildRow, update: updateRow });
+  empty.hidden = items.length > 0;
+  more.hidden = !list.hasOlder;
+  const running = items.filter((s) => LIVE.has(s.status)).length;
+  state.textContent = running ? `${running} stud${running === 1 ? "y" : "ies"} queued or running.` : "";
+  return running;
+}
+
+const follower = poll(async () => (render(await list.refresh()) ? LIVE_POLL_MS : IDLE_POLL_MS), {
+  onError: (error, retryMs) => {
+    state.textContent = failureText("load the studies", error, retryMs);
+  },
+});
+
+more.addEventListener("click", async () => {
+  more.disabled = true;
+  try {
+    render(await list.loadOlder());
+  } catch (error) {
+    state.textContent = failureText("load older studies", error, null);
+  }
+  more.disabled = false;
+});
 
 function showGroup() {
   groupField.hidden = kind.value !== "group";
@@ -104,4 +132,3 @@ form.addEventListener("submit", async (event) => {
 });
 
 showGroup();
-refresh();

@@ -1,6 +1,18 @@
 // One study: live progress while its units are computed, then its figures (Plotly JSON built
-// server-side by the study report's figure builders).
-import { LIVE, PLOT_CONFIG, api, element, formatInteger, initApiKey } from "./common.js";
+// server-side by simcore's study figures, drawn here in the page's theme).
+import {
+  LIVE,
+  PLOT_CONFIG,
+  api,
+  element,
+  failureText,
+  formatInteger,
+  initApiKey,
+  plotTheme,
+  poll,
+  studyPath,
+  themedLayout,
+} from "./common.js";
 
 initApiKey();
 
@@ -8,7 +20,7 @@ const POLL_MS = 1000;
 
 const root = document.getElementById("study");
 const id = root.dataset.studyId;
-const path = `/api/v1/studies/${encodeURIComponent(id)}`;
+const path = studyPath(id);
 const statusLine = document.getElementById("study-status");
 const badge = document.getElementById("study-status-badge");
 const title = document.getElementById("study-title");
@@ -20,41 +32,42 @@ const figuresBlock = document.getElementById("figures-block");
 const figures = document.getElementById("study-figures");
 const requestBlock = document.getElementById("request-block");
 
-let drawn = false;
+let doing = "load the study";
+let follower = null;
 
 cancel.addEventListener("click", async () => {
   cancel.disabled = true;
   try {
     await api(path, { method: "DELETE" });
+    follower?.wake();
   } catch (error) {
-    statusLine.textContent = `Could not cancel the study: ${error.message}`;
+    statusLine.textContent = failureText("cancel the study", error, null);
   }
-  refresh();
+  cancel.disabled = false;
 });
+
+/** A figure of the server: its title as the caption (it wraps on a narrow screen), then the plot. */
+function figureNode(figureId, figure) {
+  const caption = figure.layout.title?.text || "";
+  const plot = element("div", { class: "plot", id: `figure-${figureId}`, role: "img", "aria-label": caption });
+  return element("figure", { class: "plot-figure" }, caption ? element("figcaption", { text: caption }) : null, plot);
+}
 
 async function draw() {
   const { data } = await api(`${path}/figures`);
-  const nodes = data.figures.map(({ id: figureId }) =>
-    element("figure", { class: "plot-figure" }, element("div", { class: "plot", id: `figure-${figureId}` })),
-  );
+  const theme = plotTheme();
+  const nodes = data.figures.map(({ id: figureId, figure }) => figureNode(figureId, figure));
   figures.replaceChildren(...nodes);
   figuresBlock.hidden = false;
-  data.figures.forEach(({ figure }, index) => {
-    window.Plotly.newPlot(nodes[index].firstChild, figure.data, figure.layout, PLOT_CONFIG);
-  });
-  drawn = true;
+  await Promise.all(
+    data.figures.map(({ figure }, index) =>
+      window.Plotly.newPlot(nodes[index].lastChild, figure.data, themedLayout(figure.layout, theme), PLOT_CONFIG),
+    ),
+  );
   root.dataset.drawn = "true";
 }
 
-async function refresh() {
-  let study;
-  try {
-    ({ data: study } = await api(path));
-  } catch (error) {
-    statusLine.textContent = error.status === 404 ? "No such study." : `Could not load the study: ${error.message}`;
-    if (error.status !== 404) setTimeout(refresh, POLL_MS);
-    return;
-  }
+function show(study) {
   if (study.label) title.textContent = study.label;
   badge.textContent = study.status;
   badge.className = `badge status-${study.status}`;
@@ -63,24 +76,41 @@ async function refresh() {
   bar.value = done;
   progressText.textContent = `${formatInteger(done)} of ${formatInteger(total)} work units done`;
   progressBlock.hidden = !LIVE.has(study.status);
-  cancel.disabled = false;
-  document.getElementById("study-request").textContent = JSON.stringify(study.request, null, 2);
-  requestBlock.hidden = false;
+  if (requestBlock.hidden) {
+    document.getElementById("study-request").textContent = JSON.stringify(study.request, null, 2);
+    requestBlock.hidden = false;
+  }
   if (study.status === "failed") statusLine.textContent = `The study failed: ${study.error}`;
   else if (study.status === "cancelled") statusLine.textContent = "The study was cancelled.";
   else if (LIVE.has(study.status)) statusLine.textContent = `The study is ${study.status}.`;
   else statusLine.textContent = "The study is done.";
-  if (LIVE.has(study.status)) {
-    setTimeout(refresh, POLL_MS);
-  } else if (study.status === "succeeded" && !drawn) {
-    try {
-      await draw();
-    } catch (error) {
-      statusLine.textContent = `Could not draw the figures: ${error.message}`;
-    }
+}
+
+async function step() {
+  doing = "load the study";
+  const { data: study } = await api(path);
+  show(study);
+  if (LIVE.has(study.status)) return POLL_MS;
+  if (study.status === "succeeded") {
+    doing = "draw the figures";
+    await draw();
   }
+  return null;
+}
+
+function follow() {
+  follower = poll(step, {
+    onError: (error, retryMs) => {
+      if (error.status === 404) {
+        badge.textContent = "not found";
+        statusLine.textContent = "No such study.";
+      } else {
+        statusLine.textContent = failureText(doing, error, retryMs);
+      }
+    },
+  });
 }
 
 // plotly.min.js is deferred: wait for it before the first draw.
-if (document.readyState === "complete") refresh();
-else window.addEventListener("load", refresh);
+if (document.readyState === "complete") follow();
+else window.addEventListener("load", follow);
