@@ -260,6 +260,8 @@ def test_missions_list_follows_next_cursor_and_keeps_its_rows(keyed_server: Any,
         shown = now
     order = [rows.nth(i).get_attribute("data-mission-id") for i in range(rows.count())]
     assert order == every  # every mission, newest first, once each
+    # The table scrolls inside its box; the page itself does not scroll sideways.
+    assert page.evaluate("() => document.documentElement.scrollWidth") == 390
 
     # Live refresh of the newest page still works: a new mission comes in on top, and the older
     # rows stay, the same elements as before.
