@@ -275,6 +275,27 @@ def test_missions_list_follows_next_cursor_and_keeps_its_rows(keyed_server: Any,
     )
 
 
+def test_missions_list_leaves_no_gap_when_more_than_a_page_arrives(keyed_server: Any, new_page: Any) -> None:
+    key = keyed_server.api_key
+    for i in range(2):
+        keyed_server.submit({**CHEAP, "label": f"gap test {i}", "monte_carlo": {"runs": 1, "seed": 7200 + i}}, key=key)
+    page = new_page(keyed_server)
+    page.goto("/missions?limit=2")
+    rows = page.locator("#missions-body tr")
+    page.wait_for_function("() => document.querySelectorAll('#missions-body tr').length === 2")
+    shown = [rows.nth(i).get_attribute("data-mission-id") for i in range(2)]
+    # Four new missions between two polls: more than the newest page holds.
+    arrived = [
+        keyed_server.submit({**CHEAP, "label": f"gap test {i}", "monte_carlo": {"runs": 1, "seed": 7200 + i}}, key=key)
+        for i in range(2, 6)
+    ]
+    page.locator(f"tr[data-mission-id='{arrived[-1]}']").wait_for(timeout=10_000)
+    order = [rows.nth(i).get_attribute("data-mission-id") for i in range(rows.count())]
+    every = [m["id"] for m in _every(keyed_server, "/api/v1/missions")]
+    # The new ones on top, then the rows shown before, nothing missing in between.
+    assert order == every[: len(order)] and order == arrived[::-1] + shown
+
+
 def test_missions_list_updates_rows_in_place(server: Any, new_page: Any) -> None:
     finished = server.submit({**CHEAP, "label": "in place, finished", "monte_carlo": {"runs": 1, "seed": 7011}})
     server.result(finished)
