@@ -95,9 +95,10 @@ def test_the_queue_knows_no_kind() -> None:
 
 
 def test_workers_import_no_plotting_and_no_web_stack() -> None:
+    web = ("plotly", "fastapi", "starlette", "jinja2", "uvicorn")
     code = (
         "import sys, worker.loop, simcore.jobs; simcore.jobs.registry(); "
-        "print(sorted(m for m in ('plotly', 'fastapi', 'starlette', 'jinja2', 'uvicorn') if m in sys.modules))"
+        f"print(sorted(m for m in sys.modules if m.split('.')[0] in {web!r} or m.endswith('.figures')))"
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

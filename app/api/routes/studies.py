@@ -11,7 +11,7 @@ from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
 from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
 from app.queue import JobQueue
-from app.studies import study_figures
+from simcore.studies.figures import study_figures
 from simcore.studies.request import StudyRequest
 
 router = APIRouter(prefix="/api/v1/studies", tags=["studies"])
