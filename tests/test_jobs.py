@@ -102,3 +102,9 @@ def test_workers_import_no_plotting_and_no_web_stack() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_property_based_tests_draw_the_same_examples_every_run() -> None:
+    from hypothesis import settings
+
+    assert settings.default.derandomize and settings.default.database is None

@@ -50,7 +50,7 @@ def test_operation_conforms_to_the_openapi_document(
     operation = schemathesis.openapi.from_asgi("/openapi.json", create_app(app_settings))[path][method]
 
     @given(case=operation.as_strategy(generation_mode=mode))
-    @settings(max_examples=25, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @settings(max_examples=25, suppress_health_check=list(HealthCheck))
     def conforms(case: schemathesis.Case) -> None:
         case.call_and_validate(
             headers={"Authorization": f"Bearer {API_KEY}"}, excluded_checks=[positive_data_acceptance]

@@ -260,7 +260,7 @@ def test_study_operations_conform_to_the_openapi_document(tmp_path: Path, method
     operation = schemathesis.openapi.from_asgi("/openapi.json", create_app(app_settings))[path][method]
 
     @given(case=operation.as_strategy(generation_mode=schemathesis.GenerationMode(mode)))
-    @hypothesis_settings(max_examples=25, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @hypothesis_settings(max_examples=25, suppress_health_check=list(HealthCheck))
     def conforms(case: schemathesis.Case) -> None:
         case.call_and_validate(
             headers={"Authorization": "Bearer study-key"}, excluded_checks=[positive_data_acceptance]
