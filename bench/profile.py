@@ -16,7 +16,7 @@ import tempfile
 _CHILD = """
 import json, time
 t0 = time.perf_counter()
-from simcore.profile import flight_profile
+from simcore.mission import flight_profile
 from simcore.request import MissionRequest
 t1 = time.perf_counter()
 request = MissionRequest().with_overrides(mission={"fidelity": FIDELITY})

@@ -19,8 +19,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from simcore.request import Clouds
-
 CLOUDY: int = 0
 CLEAR: int = 1
 #: Lower bound and range of the opacity of a partial (not fully opaque) cloud, O = 0.2 + 0.6 ξ₂.
@@ -35,6 +33,8 @@ _DWELL_TOLERANCE = 1e-9
 @dataclass(frozen=True)
 class CloudParams:
     """Parameters of the cloud process (docs/model.md §4.2).
+
+    :func:`simcore.mission.cloud_params` builds them from a request's ``clouds`` block.
 
     Attributes
     ----------
@@ -73,20 +73,6 @@ class CloudParams:
                 raise ValueError(f"{name} must be >= min_dwell_min + step_min = {floor_min / 60.0:.4g} h")
         if self.ramp_min < self.step_min:
             raise ValueError(f"ramp_min must be >= step_min = {self.step_min:g} min")
-
-    @classmethod
-    def from_request(cls, clouds: Clouds) -> CloudParams:
-        """Parameters of a request's ``clouds`` block (the preset resolved to k_min,DNI and k_max,DHI)."""
-        return cls(
-            mean_cloudy_h=clouds.mean_cloudy_h,
-            mean_clear_h=clouds.mean_clear_h,
-            min_dwell_min=clouds.min_dwell_min,
-            p_opaque=clouds.p_opaque,
-            ramp_min=clouds.ramp_min,
-            step_min=clouds.step_min,
-            k_dni_min=clouds.k_dni,
-            k_dhi_max=clouds.k_dhi,
-        )
 
     @property
     def step_s(self) -> float:

@@ -2,7 +2,7 @@
 
 The decoupled strategy (the default) flies the initial segment and one periodic loop and repeats
 the loop for the rest of the mission. Here the 6-DoF + autopilot instead flies the *whole*
-mission continuously at 1 ms (``profile.continuous_samples``), and the 0.1 s reference energy
+mission continuously at 1 ms (:func:`simcore.profile.continuous_samples`), and the 0.1 s reference energy
 engine integrates the battery along that flight. The battery does not act back on the flight
 (the autopilot holds airspeed whatever the state of charge), so integrating the two one after the
 other over the same samples is the same computation as integrating them together. Clear sky only:
@@ -19,7 +19,7 @@ import numpy as np
 
 from simcore import reference
 from simcore.draws import draw_runs
-from simcore.mission import RequestError
+from simcore.mission import RequestError, profile_inputs
 from simcore.montecarlo import RunSamples, setup_for, simulate_runs, summarize
 from simcore.profile import FlightProfile, ProfileSegment, continuous_samples
 from simcore.request import MissionRequest
@@ -34,7 +34,7 @@ def coupled_profile(request: MissionRequest, duration_s: float) -> FlightProfile
     """The continuous flight of ``duration_s`` as a profile whose initial segment is the whole flight."""
     setup = setup_for(request)
     dt_s = setup.profile.dt_s
-    samples = continuous_samples(request, int(np.ceil(duration_s / dt_s)) + 1)
+    samples = continuous_samples(profile_inputs(request), int(np.ceil(duration_s / dt_s)) + 1)
     whole = ProfileSegment.from_columns(dt_s, samples)
     last = ProfileSegment.from_columns(dt_s, {name: values[-1:] for name, values in samples.items()})
     return dataclasses.replace(setup.profile, cache_key=f"coupled-{setup.profile.cache_key}", initial=whole, loop=last)

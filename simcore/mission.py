@@ -5,6 +5,10 @@
 PV and battery parameters of the design (with the calibrated values of docs/model.md §9), and the
 flight profile. Everything downstream (the fast engine, the reference engine, the studies) reads
 the setup and never the raw request, so "null means the default" is decided here, once.
+
+This is the one module that turns request blocks into the physics' parameter objects
+(:func:`cloud_params`, :func:`trajectory_for`, :func:`profile_inputs`); the physics modules
+themselves never see the request schema.
 """
 
 from __future__ import annotations
@@ -15,16 +19,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simcore import clearsky, temperature
+from simcore import clearsky, patterns, temperature
 from simcore.aircraft.model import Aircraft, load_aircraft
 from simcore.battery import BatteryParams, load_battery
 from simcore.climate import Climate, load_climate
 from simcore.clouds import CloudParams
 from simcore.data import load_record
-from simcore.profile import FlightProfile, flight_profile
+from simcore.profile import FlightProfile, ProfileInputs
+from simcore.profile_cache import build_profile
 from simcore.pv import PVParams, load_pv
-from simcore.request import MissionRequest, hhmm_to_hours
-from simcore.trajectory import TrajectoryError, trajectory_for
+from simcore.request import Clouds, Mission, MissionRequest, hhmm_to_hours
+from simcore.trajectory import Trajectory, TrajectoryError, check_flyable
 
 
 class RequestError(ValueError):
@@ -138,10 +143,86 @@ def read_calibration(aircraft_name: str) -> Calibration:
     return Calibration(float(table["subsystem_power_w"]), float(table["pv_efficiency_product"]))
 
 
+def cloud_params(clouds: Clouds) -> CloudParams:
+    """Cloud parameters of a request's ``clouds`` block (preset → k_min,DNI, k_max,DHI). docs/model.md §4.2."""
+    return CloudParams(
+        mean_cloudy_h=clouds.mean_cloudy_h,
+        mean_clear_h=clouds.mean_clear_h,
+        min_dwell_min=clouds.min_dwell_min,
+        p_opaque=clouds.p_opaque,
+        ramp_min=clouds.ramp_min,
+        step_min=clouds.step_min,
+        k_dni_min=clouds.k_dni,
+        k_dhi_max=clouds.k_dhi,
+    )
+
+
+def trajectory_for(mission: Mission, bank_rad: float, roll_rate_rad_s: float) -> Trajectory:
+    """The trajectory of a request's mission block, checked to be flyable. docs/model.md §3.
+
+    Parameters
+    ----------
+    mission : Mission
+        The request's ``mission`` block: the pattern and its dimensions, the altitude above ground.
+    bank_rad, roll_rate_rad_s : float
+        The aircraft's turn bank [rad] and roll rate [rad s-1], which set the room each turn needs.
+
+    Raises
+    ------
+    TrajectoryError
+        Naming the request field of the first problem found.
+    """
+    agl = mission.altitude_agl_m
+    if mission.trajectory == "diamond":
+        traj = patterns.diamond(mission.diamond.entry_leg_m, mission.diamond.leg_m, agl)
+    elif mission.trajectory == "lawnmower":
+        grid = mission.lawnmower
+        traj = patterns.lawnmower(grid.leg_m, grid.spacing_m, grid.legs, agl)
+    elif mission.trajectory == "variable_altitude_diamond":
+        va = mission.variable_altitude
+        traj = patterns.variable_altitude_diamond(
+            mission.diamond.entry_leg_m, mission.diamond.leg_m, va.transition_m, va.climb_m, va.buffer_m, agl
+        )
+    else:
+        traj = patterns.from_waypoints(mission.waypoints_ne_m, mission.entry_waypoints_ne_m, agl)
+    check_flyable(traj, mission.airspeed_ms, bank_rad, roll_rate_rad_s)
+    return traj
+
+
+def profile_inputs(request: MissionRequest) -> ProfileInputs:
+    """What the request's flight profile is computed from (docs/model.md §3).
+
+    The aircraft of ``design.aircraft`` flies the trajectory of the ``mission`` block at its
+    airspeed and fidelity; the start's altitude above sea level is the site elevation plus the
+    mission's altitude above ground, and gravity is taken at the site's latitude.
+
+    Raises
+    ------
+    TrajectoryError
+        If the trajectory cannot be flown (see :func:`trajectory_for`).
+    """
+    aircraft = load_aircraft(request.design.aircraft)
+    mission = request.mission
+    return ProfileInputs(
+        aircraft=aircraft,
+        trajectory=trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s),
+        airspeed_ms=mission.airspeed_ms,
+        altitude_msl_m=request.location.elevation_m + mission.altitude_agl_m,
+        latitude_deg=request.location.latitude_deg,
+        fidelity=mission.fidelity,
+    )
+
+
+def flight_profile(request: MissionRequest) -> FlightProfile:
+    """The flight profile of a mission request at ``mission.fidelity``, from the profile cache (docs/model.md §3)."""
+    return build_profile(profile_inputs(request))
+
+
 def check_request(request: MissionRequest) -> None:
     """Checks that need the model (trajectory geometry); raises :class:`RequestError` naming the field."""
+    turn = load_aircraft(request.design.aircraft).turn
     try:
-        trajectory_for(request.mission)
+        trajectory_for(request.mission, turn.bank_rad, turn.roll_rate_rad_s)
     except TrajectoryError as err:
         raise RequestError(tuple(err.field.split(".")), err.message) from err
 
@@ -196,7 +277,7 @@ def prepare(request: MissionRequest) -> MissionSetup:
         elevation_m=loc.elevation_m,
         climate=climate,
         irradiance=_irradiance(request, climate),
-        clouds=CloudParams.from_request(request.clouds) if request.clouds.enabled else None,
+        clouds=cloud_params(request.clouds) if request.clouds.enabled else None,
         temperature_overrides=(temp.t_min_c, temp.t_max_c, to_h(temp.t_min_time_lst), to_h(temp.t_max_time_lst)),
         aircraft=aircraft,
         pv=pv,
@@ -224,7 +305,11 @@ __all__ = [
     "MissionSetup",
     "RequestError",
     "check_request",
+    "cloud_params",
+    "flight_profile",
     "mission_clock",
     "prepare",
+    "profile_inputs",
     "read_calibration",
+    "trajectory_for",
 ]

@@ -1,4 +1,4 @@
-"""Flight profiles: the time histories that feed the energy balance, and their on-disk cache.
+"""Flight profiles: the time histories that feed the energy balance, and the inputs they depend on.
 
 docs/model.md §3. A :class:`FlightProfile` holds two segments sampled every ``dt_s`` (0.1 s): the
 *initial* segment, flown once from the start point to the middle of the first loop leg, and the
@@ -11,12 +11,10 @@ Two fidelities produce profiles: ``"quasi_steady"`` (trimmed legs and coordinate
 :mod:`simcore.aircraft.quasi_steady`) and ``"six_dof"`` (the decoupled 6-DoF + autopilot
 simulation, :mod:`simcore.aircraft.flight`).
 
-A profile depends only on its inputs: the aircraft's flight data, the trajectory, the airspeed,
-the altitude above sea level, the latitude (gravity), the atmosphere (ISA, docs/model.md §4.3), the
-fidelity and the code that computes it. :func:`flight_profile` caches profiles under a SHA-256 of
-exactly those inputs, in memory and as ``.npz`` files in ``$SORTIE_PROFILE_CACHE`` (default
-``~/.cache/sortie/profiles``, or under ``$XDG_CACHE_HOME``). Files are written to a temporary name
-and renamed into place, so concurrent workers never read a partial file.
+A profile depends only on its inputs (:class:`ProfileInputs`: the aircraft's flight data, the
+trajectory, the airspeed, the altitude above sea level, the latitude for gravity, the fidelity),
+the atmosphere (ISA, docs/model.md §4.3) and the code that computes it; :func:`profile_key` is a
+SHA-256 of exactly those, under which :mod:`simcore.profile_cache` keeps profiles.
 """
 
 from __future__ import annotations
@@ -24,35 +22,66 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import os
-import tempfile
-import warnings as _warnings
-from collections import OrderedDict
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
 import numpy as np
 
-from simcore.aircraft.flight import closed_loop, continuous_flight, decoupled_flight
-from simcore.aircraft.model import Aircraft, load_aircraft
+from simcore.aircraft.flight import ClosedLoop, closed_loop, continuous_flight, decoupled_flight
+from simcore.aircraft.model import Aircraft
 from simcore.aircraft.quasi_steady import quasi_steady_segments
-from simcore.request import MissionRequest
-from simcore.trajectory import Trajectory, trajectory_for
+from simcore.trajectory import Trajectory
 
 #: Sample interval of every profile [s] (the energy balance's reference step, docs/model.md §6).
 PROFILE_DT_S = 0.1
-#: Fidelities that :func:`flight_profile` can build.
+#: Fidelities of a profile: trimmed legs and coordinated turns, or the 6-DoF + autopilot flight.
 FIDELITIES = ("quasi_steady", "six_dof")
 #: The atmosphere and gravity models a profile is computed with (part of the cache key).
 ATMOSPHERE_MODEL = "ISA troposphere (docs/model.md §4.3), WGS-84 normal gravity (docs/model.md §4.4)"
 #: Channels of a profile segment besides the time.
 CHANNELS = ("phi_rad", "theta_rad", "psi_rad", "airspeed_ms", "prop_power_w", "altitude_msl_m", "north_m", "east_m")
-#: Profiles kept in memory per process.
-_MEMO_SIZE = 32
 #: Sources whose content is the "code version" of a profile: the packages and modules that compute it.
 _SOURCE_PACKAGES = ("aircraft", "autopilot")
 _SOURCE_MODULES = ("atmosphere.py", "gravity.py", "profile.py", "trajectory.py")
+
+
+@dataclass(frozen=True, eq=False)
+class ProfileInputs:
+    """What a flight profile is computed from (docs/model.md §3), besides the atmosphere and the code.
+
+    Attributes
+    ----------
+    aircraft : Aircraft
+        The aircraft (its flight data; :meth:`~simcore.aircraft.model.Aircraft.flight_fingerprint`).
+    trajectory : Trajectory
+        The waypoints flown.
+    airspeed_ms : float
+        True airspeed held [m s-1].
+    altitude_msl_m : float
+        Altitude above sea level of the trajectory's start point: the site elevation plus the start
+        point's altitude above ground [m]; the other waypoints keep their differences above ground.
+    latitude_deg : float
+        Latitude of the start point, for gravity (docs/model.md §4.4) [deg].
+    fidelity : str
+        One of :data:`FIDELITIES`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown fidelity.
+    """
+
+    aircraft: Aircraft
+    trajectory: Trajectory
+    airspeed_ms: float
+    altitude_msl_m: float
+    latitude_deg: float
+    fidelity: str
+
+    def __post_init__(self) -> None:
+        if self.fidelity not in FIDELITIES:
+            raise ValueError(f"unknown fidelity {self.fidelity!r}; allowed: {', '.join(FIDELITIES)}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,53 +236,44 @@ def code_version() -> str:
     return digest.hexdigest()
 
 
-def profile_key(
-    aircraft: Aircraft,
-    trajectory: Trajectory,
-    airspeed_ms: float,
-    altitude_msl_m: float,
-    latitude_deg: float,
-    fidelity: str,
-    dt_s: float = PROFILE_DT_S,
-) -> str:
-    """SHA-256 (hex) of exactly the inputs of a profile."""
+def profile_key(inputs: ProfileInputs, dt_s: float = PROFILE_DT_S) -> str:
+    """SHA-256 (hex) of exactly the inputs of a profile, its atmosphere model and the code version. docs/model.md §3."""
     payload = {
-        "aircraft": aircraft.flight_fingerprint(),
-        "trajectory": trajectory.fingerprint(),
-        "airspeed_ms": float(airspeed_ms).hex(),
-        "altitude_msl_m": float(altitude_msl_m).hex(),
-        "latitude_deg": float(latitude_deg).hex(),
+        "aircraft": inputs.aircraft.flight_fingerprint(),
+        "trajectory": inputs.trajectory.fingerprint(),
+        "airspeed_ms": float(inputs.airspeed_ms).hex(),
+        "altitude_msl_m": float(inputs.altitude_msl_m).hex(),
+        "latitude_deg": float(inputs.latitude_deg).hex(),
         "atmosphere": ATMOSPHERE_MODEL,
-        "fidelity": fidelity,
+        "fidelity": inputs.fidelity,
         "dt_s": float(dt_s).hex(),
         "code": code_version(),
     }
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
 
-def quasi_steady_profile(
-    aircraft: Aircraft,
-    trajectory: Trajectory,
-    airspeed_ms: float,
-    altitude_msl_m: float,
-    latitude_deg: float,
-) -> FlightProfile:
+def _require_fidelity(inputs: ProfileInputs, fidelity: str) -> None:
+    if inputs.fidelity != fidelity:
+        raise ValueError(f"inputs of fidelity {inputs.fidelity!r} given to the {fidelity} profile")
+
+
+def quasi_steady_profile(inputs: ProfileInputs) -> FlightProfile:
     """The quasi-steady profile: trimmed straight legs and coordinated turns (docs/model.md §1, §3).
 
-    See :mod:`simcore.aircraft.quasi_steady`. ``altitude_msl_m`` is the altitude above sea level of
-    the trajectory's start point (site elevation + its altitude above ground).
+    See :mod:`simcore.aircraft.quasi_steady`; ``inputs.fidelity`` must be ``"quasi_steady"``.
     """
+    _require_fidelity(inputs, "quasi_steady")
     initial, loop, notes = quasi_steady_segments(
-        aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg, PROFILE_DT_S
+        inputs.aircraft, inputs.trajectory, inputs.airspeed_ms, inputs.altitude_msl_m, inputs.latitude_deg, PROFILE_DT_S
     )
     segments = []
     for columns in (initial, loop):
-        columns = {**columns, "airspeed_ms": np.full(columns["phi_rad"].size, float(airspeed_ms))}
+        columns = {**columns, "airspeed_ms": np.full(columns["phi_rad"].size, float(inputs.airspeed_ms))}
         segments.append(ProfileSegment.from_columns(PROFILE_DT_S, columns))
     return FlightProfile(
         dt_s=PROFILE_DT_S,
         fidelity="quasi_steady",
-        cache_key=profile_key(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg, "quasi_steady"),
+        cache_key=profile_key(inputs),
         initial=segments[0],
         loop=segments[1],
         warnings=tuple(notes),
@@ -270,145 +290,49 @@ def _from_start(
     return out
 
 
-def six_dof_profile(
-    aircraft: Aircraft,
-    trajectory: Trajectory,
-    airspeed_ms: float,
-    altitude_msl_m: float,
-    latitude_deg: float,
-) -> FlightProfile:
+def _closed_loop(inputs: ProfileInputs) -> ClosedLoop:
+    """The 6-DoF aircraft and its autopilot on the inputs' trajectory, trimmed at the start (docs/model.md §1–§3)."""
+    i = inputs
+    return closed_loop(i.aircraft, i.trajectory, i.airspeed_ms, i.altitude_msl_m, i.latitude_deg)
+
+
+def six_dof_profile(inputs: ProfileInputs) -> FlightProfile:
     """The decoupled 6-DoF + autopilot profile (docs/model.md §1–§3).
 
     The initial segment and the laps of the loop are flown at 1 ms until the loop is periodic
     (:func:`simcore.aircraft.flight.decoupled_flight` defines the measure); both are sampled at
-    the profile step. ``altitude_msl_m`` is the altitude above sea level of the start point.
+    the profile step. ``inputs.fidelity`` must be ``"six_dof"``.
     """
-    setup = closed_loop(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg)
-    flown = decoupled_flight(setup, PROFILE_DT_S)
+    _require_fidelity(inputs, "six_dof")
+    flown = decoupled_flight(_closed_loop(inputs), PROFILE_DT_S)
     segments = [
-        ProfileSegment.from_columns(PROFILE_DT_S, _from_start(columns, trajectory, CHANNELS))
+        ProfileSegment.from_columns(PROFILE_DT_S, _from_start(columns, inputs.trajectory, CHANNELS))
         for columns in (flown.initial, flown.loop)
     ]
     return FlightProfile(
         dt_s=PROFILE_DT_S,
         fidelity="six_dof",
-        cache_key=profile_key(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg, "six_dof"),
+        cache_key=profile_key(inputs),
         initial=segments[0],
         loop=segments[1],
         warnings=flown.warnings,
     )
 
 
-def cache_dir() -> Path:
-    """Directory of the on-disk profile cache: ``$SORTIE_PROFILE_CACHE`` or ``<user cache>/sortie/profiles``."""
-    configured = os.environ.get("SORTIE_PROFILE_CACHE")
-    if configured:
-        return Path(configured).expanduser()
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "sortie" / "profiles"
+def compute_profile(inputs: ProfileInputs) -> FlightProfile:
+    """The profile of ``inputs`` at its fidelity, computed; :mod:`simcore.profile_cache` caches it. docs/model.md §3."""
+    return quasi_steady_profile(inputs) if inputs.fidelity == "quasi_steady" else six_dof_profile(inputs)
 
 
-def _save(profile: FlightProfile, path: Path) -> None:
-    arrays = {}
-    for segment_name in ("initial", "loop"):
-        for name, values in getattr(profile, segment_name).columns().items():
-            arrays[f"{segment_name}.{name}"] = values
-    meta = {"dt_s": profile.dt_s, "fidelity": profile.fidelity, "key": profile.cache_key, "warnings": profile.warnings}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, meta=np.array(json.dumps(meta)), **arrays)
-        os.replace(tmp_name, path)
-    except BaseException:
-        Path(tmp_name).unlink(missing_ok=True)
-        raise
-
-
-def _load(path: Path, key: str) -> FlightProfile | None:
-    """The cached profile at ``path``, or None if it is absent, unreadable or for another key."""
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            if meta["key"] != key:
-                return None
-            segments = {
-                seg: ProfileSegment(**{f.name: data[f"{seg}.{f.name}"] for f in dataclasses.fields(ProfileSegment)})
-                for seg in ("initial", "loop")
-            }
-    except (OSError, ValueError, KeyError):
-        return None
-    return FlightProfile(
-        dt_s=float(meta["dt_s"]),
-        fidelity=str(meta["fidelity"]),
-        cache_key=key,
-        initial=segments["initial"],
-        loop=segments["loop"],
-        warnings=tuple(meta["warnings"]),
-    )
-
-
-_memo: OrderedDict[str, FlightProfile] = OrderedDict()
-
-
-def build_profile(
-    aircraft: Aircraft,
-    trajectory: Trajectory,
-    airspeed_ms: float,
-    altitude_msl_m: float,
-    latitude_deg: float,
-    fidelity: str,
-) -> FlightProfile:
-    """The profile of these inputs: from memory, from the disk cache, or computed and cached."""
-    if fidelity not in FIDELITIES:
-        raise ValueError(f"unknown fidelity {fidelity!r}; allowed: {', '.join(FIDELITIES)}")
-    key = profile_key(aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg, fidelity)
-    if key in _memo:
-        _memo.move_to_end(key)
-        return _memo[key]
-    path = cache_dir() / f"{fidelity}-{key}.npz"
-    profile = _load(path, key)
-    if profile is None:
-        inputs = (aircraft, trajectory, airspeed_ms, altitude_msl_m, latitude_deg)
-        profile = quasi_steady_profile(*inputs) if fidelity == "quasi_steady" else six_dof_profile(*inputs)
-        try:
-            _save(profile, path)
-        except OSError as err:
-            _warnings.warn(f"flight profile not cached at {path}: {err}", RuntimeWarning, stacklevel=2)
-    _memo[key] = profile
-    while len(_memo) > _MEMO_SIZE:
-        _memo.popitem(last=False)
-    return profile
-
-
-def _request_inputs(request: MissionRequest) -> tuple[Aircraft, Trajectory, float, float, float]:
-    """(aircraft, trajectory, airspeed, altitude MSL = elevation + AGL, latitude) of a request."""
-    aircraft = load_aircraft(request.design.aircraft)
-    mission = request.mission
-    trajectory = trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s)
-    altitude_msl = request.location.elevation_m + mission.altitude_agl_m
-    return aircraft, trajectory, mission.airspeed_ms, altitude_msl, request.location.latitude_deg
-
-
-def flight_profile(request: MissionRequest) -> FlightProfile:
-    """The flight profile of a mission request, by ``request.mission.fidelity`` (docs/model.md §3).
-
-    The altitude above sea level is the site elevation plus the mission's altitude above ground;
-    gravity is taken at the site's latitude.
-    """
-    return build_profile(*_request_inputs(request), request.mission.fidelity)
-
-
-def continuous_samples(request: MissionRequest, n_samples: int) -> dict[str, np.ndarray]:
+def continuous_samples(inputs: ProfileInputs, n_samples: int) -> dict[str, np.ndarray]:
     """The first ``n_samples`` of the flight flown without decoupling, as :meth:`FlightProfile.expand` gives them.
 
     The validation reference of docs/model.md §3: with ``six_dof`` fidelity the 6-DoF + autopilot flies
     the whole mission continuously (no periodic loop substituted), sampled every profile step;
     the quasi-steady flight is periodic by construction, so it is its profile expanded.
     """
-    if request.mission.fidelity == "quasi_steady":
-        return flight_profile(request).expand(n_samples)
-    inputs = _request_inputs(request)
+    if inputs.fidelity == "quasi_steady":
+        return quasi_steady_profile(inputs).expand(n_samples)
     names = ("t_s", *CHANNELS)
-    history = continuous_flight(closed_loop(*inputs), n_samples * PROFILE_DT_S, PROFILE_DT_S, names)
-    return _from_start(history, inputs[1], names)
+    history = continuous_flight(_closed_loop(inputs), n_samples * PROFILE_DT_S, PROFILE_DT_S, names)
+    return _from_start(history, inputs.trajectory, names)

@@ -11,7 +11,8 @@ from numpy.testing import assert_allclose
 from simcore.aircraft import flight
 from simcore.aircraft.model import load_aircraft
 from simcore.autopilot import control, guidance
-from simcore.trajectory import diamond, from_waypoints, wrap_angle
+from simcore.patterns import diamond, from_waypoints
+from simcore.trajectory import wrap_angle
 
 V, ALTITUDE, LATITUDE = 12.4, 206.0, 52.2297
 

@@ -10,9 +10,10 @@ from scipy.signal import lfilter
 
 from simcore import clouds
 from simcore.clouds import CloudParams
+from simcore.mission import cloud_params
 from simcore.request import Clouds
 
-DEFAULT = CloudParams.from_request(Clouds())
+DEFAULT = cloud_params(Clouds())
 
 
 def _params(**changes: float) -> CloudParams:
@@ -39,7 +40,7 @@ def _simulate(params: CloudParams, runs: int, n: int, seed: int) -> np.ndarray:
 
 
 def test_params_from_request_resolve_the_preset() -> None:
-    params = CloudParams.from_request(Clouds(preset="heavy", mean_cloudy_h=2.0))
+    params = cloud_params(Clouds(preset="heavy", mean_cloudy_h=2.0))
     assert (params.k_dni_min, params.k_dhi_max) == (0.1, 2.2)
     assert params.mean_cloudy_h == 2.0 and params.mean_clear_h == 1.5
     # Defaults of docs/model.md §4.2: p = Δt/(t_i − t_min) = 10/50 and 10/80; P(clear) = 1.5/2.5.

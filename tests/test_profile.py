@@ -10,13 +10,19 @@ import pytest
 from numpy.testing import assert_allclose
 
 from simcore import profile as prof
+from simcore import profile_cache
 from simcore.aircraft.model import load_aircraft
 from simcore.aircraft.trim import trim
 from simcore.gravity import gravity_ms2
+from simcore.mission import flight_profile
+from simcore.patterns import diamond, variable_altitude_diamond
 from simcore.request import MissionRequest
-from simcore.trajectory import diamond, variable_altitude_diamond
 
 V, ALTITUDE, LATITUDE = 12.4, 206.0, 52.2297
+
+
+def _inputs(aircraft, trajectory, fidelity="quasi_steady"):
+    return prof.ProfileInputs(aircraft, trajectory, V, ALTITUDE, LATITUDE, fidelity)
 
 
 @pytest.fixture(scope="module")
@@ -26,15 +32,15 @@ def aircraft():
 
 @pytest.fixture(scope="module")
 def quasi(aircraft):
-    return prof.quasi_steady_profile(aircraft, diamond(), V, ALTITUDE, LATITUDE)
+    return prof.quasi_steady_profile(_inputs(aircraft, diamond()))
 
 
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
     monkeypatch.setenv("SORTIE_PROFILE_CACHE", str(tmp_path / "profiles"))
-    prof._memo.clear()
+    profile_cache._memo.clear()
     yield tmp_path / "profiles"
-    prof._memo.clear()
+    profile_cache._memo.clear()
 
 
 def test_segments_are_sampled_at_the_profile_step(quasi):
@@ -97,7 +103,7 @@ def test_pitch_in_a_level_turn(aircraft, quasi):
 
 
 def test_variable_altitude_climbs_with_power_and_descends_engine_off(aircraft):
-    p = prof.quasi_steady_profile(aircraft, variable_altitude_diamond(), V, ALTITUDE, LATITUDE)
+    p = prof.quasi_steady_profile(_inputs(aircraft, variable_altitude_diamond()))
     loop = p.loop
     assert_allclose((loop.altitude_msl_m.min(), loop.altitude_msl_m.max()), (206.0, 231.0))
     rate = np.diff(loop.altitude_msl_m)
@@ -126,46 +132,47 @@ def test_expand_flies_initial_once_then_the_loop(quasi):
 
 def test_request_profile_is_cached_on_disk_and_in_memory(cache):
     request = MissionRequest(mission={"fidelity": "quasi_steady"})
-    first = prof.flight_profile(request)
-    assert prof.flight_profile(request) is first
+    first = flight_profile(request)
+    assert flight_profile(request) is first
     files = list(cache.glob("*.npz"))
     assert [f.name for f in files] == [f"quasi_steady-{first.cache_key}.npz"]
     assert not list(cache.glob("*.tmp"))
-    prof._memo.clear()
-    again = prof.flight_profile(request)
+    profile_cache._memo.clear()
+    again = flight_profile(request)
     assert again is not first and again == first
 
 
 def test_a_corrupt_cache_file_is_recomputed(cache):
     request = MissionRequest(mission={"fidelity": "quasi_steady"})
-    first = prof.flight_profile(request)
+    first = flight_profile(request)
     path = cache / f"quasi_steady-{first.cache_key}.npz"
     path.write_bytes(b"not a zip file")
-    prof._memo.clear()
-    assert prof.flight_profile(request) == first
+    profile_cache._memo.clear()
+    assert flight_profile(request) == first
     assert path.stat().st_size > 1000
 
 
 def test_cache_key_changes_with_every_input(aircraft):
-    base = (aircraft, diamond(), V, ALTITUDE, LATITUDE, "quasi_steady")
-    key = prof.profile_key(*base)
+    base = _inputs(aircraft, diamond())
+    key = prof.profile_key(base)
     heavier = dataclasses.replace(aircraft, mass=dataclasses.replace(aircraft.mass, mass_kg=2.3))
     variants = [
-        (heavier, *base[1:]),
-        (aircraft, diamond(leg_m=300.0), *base[2:]),
-        (*base[:2], 13.0, *base[3:]),
-        (*base[:3], 306.0, *base[4:]),
-        (*base[:4], 40.0, base[5]),
-        (*base[:5], "six_dof"),
+        dataclasses.replace(base, aircraft=heavier),
+        dataclasses.replace(base, trajectory=diamond(leg_m=300.0)),
+        dataclasses.replace(base, airspeed_ms=13.0),
+        dataclasses.replace(base, altitude_msl_m=306.0),
+        dataclasses.replace(base, latitude_deg=40.0),
+        dataclasses.replace(base, fidelity="six_dof"),
     ]
-    keys = {prof.profile_key(*v) for v in variants}
+    keys = {prof.profile_key(v) for v in variants}
     assert key not in keys and len(keys) == len(variants)
-    assert prof.profile_key(*base) == key
+    assert prof.profile_key(_inputs(load_aircraft(), diamond())) == key
+    assert prof.profile_key(base, dt_s=0.2) != key
 
 
 def test_request_altitude_is_elevation_plus_agl(cache):
-    low = prof.flight_profile(MissionRequest(mission={"fidelity": "quasi_steady"}))
-    high = prof.flight_profile(MissionRequest(mission={"fidelity": "quasi_steady"}, location={"elevation_m": 500.0}))
+    low = flight_profile(MissionRequest(mission={"fidelity": "quasi_steady"}))
+    high = flight_profile(MissionRequest(mission={"fidelity": "quasi_steady"}, location={"elevation_m": 500.0}))
     assert_allclose(low.loop.altitude_msl_m, 206.0)
     assert_allclose(high.loop.altitude_msl_m, 600.0)
     # Thinner air at the same true airspeed: less drag, less power.

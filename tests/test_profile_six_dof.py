@@ -11,13 +11,19 @@ import pytest
 from numpy.testing import assert_allclose
 
 from simcore import profile as prof
+from simcore import profile_cache
 from simcore.aircraft import flight
 from simcore.aircraft.model import load_aircraft
+from simcore.mission import flight_profile, profile_inputs
+from simcore.patterns import diamond, from_waypoints, lawnmower, variable_altitude_diamond
 from simcore.request import MissionRequest
-from simcore.trajectory import diamond, from_waypoints, lawnmower, variable_altitude_diamond
 from sortie.commands import profile as profile_command
 
 V, ALTITUDE, LATITUDE = 12.4, 206.0, 52.2297
+
+
+def _inputs(aircraft, trajectory, fidelity="quasi_steady"):
+    return prof.ProfileInputs(aircraft, trajectory, V, ALTITUDE, LATITUDE, fidelity)
 
 
 @pytest.fixture(scope="module")
@@ -34,9 +40,9 @@ def decoupled(aircraft):
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
     monkeypatch.setenv("SORTIE_PROFILE_CACHE", str(tmp_path / "profiles"))
-    prof._memo.clear()
+    profile_cache._memo.clear()
     yield tmp_path / "profiles"
-    prof._memo.clear()
+    profile_cache._memo.clear()
 
 
 def test_loop_becomes_periodic(decoupled):
@@ -76,21 +82,21 @@ def test_loop_closes_and_joins_the_initial_segment(decoupled):
 
 
 def test_default_request_flies_six_dof(cache):
-    profile = prof.flight_profile(MissionRequest())
+    profile = flight_profile(MissionRequest())
     assert profile.fidelity == "six_dof"
     assert profile.warnings == ()
     assert profile.initial.north_m[0] == 0.0 and profile.initial.east_m[0] == 0.0
     assert list(cache.glob("six_dof-*.npz"))
-    prof._memo.clear()
-    assert prof.flight_profile(MissionRequest()) == profile
+    profile_cache._memo.clear()
+    assert flight_profile(MissionRequest()) == profile
 
 
 def test_decoupled_energy_matches_the_continuous_flight(cache):
     # 20 minutes: the periodic loop stands in for every lap after the first crossing.
     request = MissionRequest()
     n = 12_000
-    decoupled = prof.flight_profile(request).expand(n)
-    continuous = prof.continuous_samples(request, n)
+    decoupled = flight_profile(request).expand(n)
+    continuous = prof.continuous_samples(profile_inputs(request), n)
     assert_allclose(continuous["t_s"], decoupled["t_s"])
     energy_decoupled = decoupled["prop_power_w"].sum() * 0.1
     energy_continuous = continuous["prop_power_w"].sum() * 0.1
@@ -99,15 +105,15 @@ def test_decoupled_energy_matches_the_continuous_flight(cache):
 
 
 def test_six_dof_and_quasi_steady_agree_on_the_energy(aircraft):
-    six = prof.six_dof_profile(aircraft, diamond(), V, ALTITUDE, LATITUDE)
-    quasi = prof.quasi_steady_profile(aircraft, diamond(), V, ALTITUDE, LATITUDE)
+    six = prof.six_dof_profile(_inputs(aircraft, diamond(), "six_dof"))
+    quasi = prof.quasi_steady_profile(_inputs(aircraft, diamond()))
     assert_allclose(six.loop.prop_power_w.mean(), quasi.loop.prop_power_w.mean(), rtol=0.02)
     assert_allclose(six.loop_period_s, quasi.loop_period_s, rtol=0.03)
     assert_allclose(six.loop.airspeed_ms, V, atol=0.5)
 
 
 def test_variable_altitude_diamond_climbs_and_descends(aircraft):
-    six = prof.six_dof_profile(aircraft, variable_altitude_diamond(), V, ALTITUDE, LATITUDE)
+    six = prof.six_dof_profile(_inputs(aircraft, variable_altitude_diamond(), "six_dof"))
     altitude = six.loop.altitude_msl_m
     assert_allclose((altitude.min(), altitude.max()), (206.0, 231.0), atol=3.0)
     climbing = np.gradient(altitude) > 0.05
@@ -131,7 +137,7 @@ def test_profile_command_writes_a_plot_page(cache, tmp_path, capsys):
 
 def test_profile_figure_plots_the_profile():
     request = MissionRequest(mission={"fidelity": "quasi_steady"})
-    profile = prof.quasi_steady_profile(load_aircraft(), diamond(), V, ALTITUDE, LATITUDE)
+    profile = prof.quasi_steady_profile(_inputs(load_aircraft(), diamond()))
     fig = profile_command.profile_figure(request, profile)
     track = next(t for t in fig.data if t.name == "loop")
     assert_allclose(track.x, profile.loop.east_m)
@@ -153,8 +159,8 @@ def test_profile_command_rejects_an_invalid_request(tmp_path, capsys):
 def test_user_waypoints_with_an_entry_path_and_the_lawnmower_fly_six_dof(aircraft):
     square = from_waypoints([(300, 0), (300, 300), (0, 300), (0, 0)], entry_ne=[(-200.0, 100.0)])
     for trajectory in (square, lawnmower()):
-        six = prof.six_dof_profile(aircraft, trajectory, V, ALTITUDE, LATITUDE)
-        quasi = prof.quasi_steady_profile(aircraft, trajectory, V, ALTITUDE, LATITUDE)
+        six = prof.six_dof_profile(_inputs(aircraft, trajectory, "six_dof"))
+        quasi = prof.quasi_steady_profile(_inputs(aircraft, trajectory))
         assert six.warnings == ()
         assert six.initial.north_m[0] == 0.0 and six.initial.east_m[0] == 0.0
         assert_allclose(six.loop_period_s, quasi.loop_period_s, rtol=0.03)

@@ -1,4 +1,4 @@
-"""Trajectory geometry and its validation (docs/model.md §3)."""
+"""Trajectory geometry, the mission patterns and their validation (docs/model.md §3)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from simcore import patterns as pt
 from simcore import trajectory as tr
+from simcore.mission import trajectory_for
 from simcore.request import Mission
 
 V, BANK, ROLL_RATE = 12.4, math.radians(30.0), math.radians(30.0)
@@ -20,7 +22,7 @@ def _legs(traj):
 
 
 def test_diamond_geometry():
-    d = tr.diamond()
+    d = pt.diamond()
     legs = _legs(d)
     # Entry north 250 m, then the diamond legs 135°, 225°, 315°, 45° of 250 m each.
     assert_allclose([math.degrees(h) % 360.0 for h, _ in legs], [0.0, 135.0, 225.0, 315.0, 45.0], atol=1e-9)
@@ -60,7 +62,7 @@ def test_small_turn_peaks_below_the_bank_limit():
 
 
 def test_lawnmower_geometry():
-    grid = tr.lawnmower(400.0, 100.0, 4)
+    grid = pt.lawnmower(400.0, 100.0, 4)
     legs = _legs(grid)
     assert_allclose([math.degrees(h) % 360.0 for h, _ in legs], [0, 90, 180, 90, 0, 90, 180, 270], atol=1e-9)
     assert_allclose([length for _, length in legs], [400, 100, 400, 100, 400, 100, 400, 300])
@@ -68,7 +70,7 @@ def test_lawnmower_geometry():
 
 
 def test_variable_altitude_diamond():
-    traj = tr.variable_altitude_diamond()
+    traj = pt.variable_altitude_diamond()
     agl = traj.loop_agl_m
     assert set(agl) == {100.0, 125.0}
     _, loop = tr.corner_turns(traj)
@@ -85,56 +87,56 @@ def test_variable_altitude_diamond():
 
 
 def test_variable_altitude_diamond_without_buffers_climbs_over_the_whole_transition():
-    traj = tr.variable_altitude_diamond(buffer_m=0.0)
+    traj = pt.variable_altitude_diamond(buffer_m=0.0)
     tr.check_flyable(traj, V, BANK, ROLL_RATE)
     assert traj.loop_ne_m.shape[0] == 10
 
 
 def test_buffers_must_leave_room_for_the_climb():
     with pytest.raises(tr.TrajectoryError) as err:
-        tr.variable_altitude_diamond(transition_m=100.0, buffer_m=50.0)
+        pt.variable_altitude_diamond(transition_m=100.0, buffer_m=50.0)
     assert err.value.field == "mission.variable_altitude.buffer_m"
 
 
 def test_user_waypoints_validation():
     with pytest.raises(tr.TrajectoryError) as err:
-        tr.from_waypoints([(0, 0), (100, 0)])
+        pt.from_waypoints([(0, 0), (100, 0)])
     assert err.value.field == "mission.waypoints_ne_m"
     with pytest.raises(tr.TrajectoryError, match="repeated"):
-        tr.from_waypoints([(0, 0), (300, 0), (300, 300), (0, 0)])
+        pt.from_waypoints([(0, 0), (300, 0), (300, 300), (0, 0)])
     with pytest.raises(tr.TrajectoryError) as err:
-        tr.from_waypoints([(0, 0), (300, 0), (300, 300)], entry_ne=[(-100, 0), (0, 0)])
+        pt.from_waypoints([(0, 0), (300, 0), (300, 300)], entry_ne=[(-100, 0), (0, 0)])
     assert err.value.field == "mission.entry_waypoints_ne_m"
 
 
 def test_short_legs_name_the_request_field():
     with pytest.raises(tr.TrajectoryError) as err:
-        tr.trajectory_for(Mission(diamond={"leg_m": 40.0}), BANK, ROLL_RATE)
+        trajectory_for(Mission(diamond={"leg_m": 40.0}), BANK, ROLL_RATE)
     assert err.value.field == "mission.diamond.leg_m"
     assert "turn radius" in err.value.message
     with pytest.raises(tr.TrajectoryError) as err:
-        tr.trajectory_for(Mission(trajectory="lawnmower", lawnmower={"spacing_m": 30.0}), BANK, ROLL_RATE)
+        trajectory_for(Mission(trajectory="lawnmower", lawnmower={"spacing_m": 30.0}), BANK, ROLL_RATE)
     assert err.value.field == "mission.lawnmower.spacing_m"
     with pytest.raises(tr.TrajectoryError) as err:
-        tr.trajectory_for(Mission(diamond={"entry_leg_m": 20.0}), BANK, ROLL_RATE)
+        trajectory_for(Mission(diamond={"entry_leg_m": 20.0}), BANK, ROLL_RATE)
     assert err.value.field == "mission.diamond.entry_leg_m"
 
 
 def test_a_reversal_is_rejected():
     mission = Mission(trajectory="waypoints", waypoints_ne_m=[(0, 0), (500, 0), (0, 1)])
     with pytest.raises(tr.TrajectoryError, match="reverses"):
-        tr.trajectory_for(mission, BANK, ROLL_RATE)
+        trajectory_for(mission, BANK, ROLL_RATE)
 
 
 def test_a_steeper_bank_allows_shorter_legs():
     mission = Mission(diamond={"leg_m": 100.0})
     with pytest.raises(tr.TrajectoryError):
-        tr.trajectory_for(mission, BANK, ROLL_RATE)
-    traj = tr.trajectory_for(mission, math.radians(45.0), math.radians(60.0))
+        trajectory_for(mission, BANK, ROLL_RATE)
+    traj = trajectory_for(mission, math.radians(45.0), math.radians(60.0))
     assert traj.name == "diamond"
 
 
 def test_fingerprint_follows_the_geometry():
-    assert tr.diamond().fingerprint() == tr.diamond().fingerprint()
-    assert tr.diamond(leg_m=300.0).fingerprint() != tr.diamond().fingerprint()
-    assert tr.diamond(altitude_agl_m=120.0).fingerprint() != tr.diamond().fingerprint()
+    assert pt.diamond().fingerprint() == pt.diamond().fingerprint()
+    assert pt.diamond(leg_m=300.0).fingerprint() != pt.diamond().fingerprint()
+    assert pt.diamond(altitude_agl_m=120.0).fingerprint() != pt.diamond().fingerprint()

@@ -16,7 +16,8 @@ import numpy as np
 import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
-from simcore.profile import FlightProfile, flight_profile
+from simcore.mission import flight_profile
+from simcore.profile import FlightProfile
 from simcore.request import MissionRequest
 from sortie.commands.requests import EXIT_INVALID, InvalidRequest, load_request
 
