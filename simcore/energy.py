@@ -16,6 +16,7 @@ both take the flight time at the linearly interpolated crossing of SOC_min.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numba
@@ -30,6 +31,18 @@ from simcore.mission import MissionSetup
 ENERGY_STEP_S = 1.0
 #: Mission time simulated per chunk between progress reports and cancellation checks [s].
 CHUNK_S = 600.0
+#: Columns of the per-run battery table (:attr:`BatchState.battery_args`, one row per run): the fields
+#: of :class:`~simcore.battery.BatteryParams` in declaration order, as
+#: :meth:`~simcore.battery.BatteryParams.step_args` gives them to :func:`~simcore.battery.battery_step`.
+BATTERY_COLUMNS = tuple(field.name for field in dataclasses.fields(battery.BatteryParams))
+# Column of each parameter, looked up by name (numba reads these module constants at compile time).
+(_CAPACITY, _E0, _K, _A, _B, _R, _V_MAX, _ETA_CHARGE, _T_FILTER, _AGEING, _KP, _KI) = (
+    BATTERY_COLUMNS.index(name)
+    for name in (
+        "capacity_ah", "e0_v", "k_v_per_ah", "a_v", "b_per_ah", "r_ohm",
+        "v_max_v", "eta_charge", "t_filter_s", "ageing", "kp_a_per_v", "ki_a_per_vs",
+    )
+)  # fmt: skip
 
 _battery_step = numba.njit(cache=True, error_model="numpy")(battery.battery_step)
 _solar_power_w = numba.njit(cache=True, error_model="numpy")(pv.solar_power_w)
@@ -109,7 +122,7 @@ class BatchState:
     voltage_v: np.ndarray
     soc: np.ndarray
     flight_time_s: np.ndarray  # NaN while flying
-    battery_args: np.ndarray  # (runs, 12): each run's BatteryParams.step_args()
+    battery_args: np.ndarray  # (runs, len(BATTERY_COLUMNS)): each run's BatteryParams.step_args()
     eta_ref: np.ndarray
 
     @property
@@ -143,13 +156,22 @@ def _advance(
     eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, batt, soc_min,
     it, istar, integ, volt, soc, flight_time,
 ):  # fmt: skip
+    """The per-run recursion of :func:`advance`, parallel over runs (docs/model.md §4.1, §4.2, §5, §6).
+
+    ``batt`` is the (runs, len(BATTERY_COLUMNS)) battery table; the state arrays ``it`` … ``soc``
+    and ``flight_time`` are updated in place.
+    """
     n_steps = f_dni.size
     n_grid = k_dni.shape[1]
     for r in numba.prange(off_b.size):
         if not np.isnan(flight_time[r]):
             continue
         it_r, istar_r, integ_r, v_r, soc_r = it[r], istar[r], integ[r], volt[r], soc[r]
-        q, ageing = batt[r, 0], batt[r, 9]
+        # The run's pack (docs/model.md §5), named as the parameters of battery.battery_step.
+        capacity_ah, e0_v, k_v_per_ah = batt[r, _CAPACITY], batt[r, _E0], batt[r, _K]
+        a_v, b_per_ah, r_ohm = batt[r, _A], batt[r, _B], batt[r, _R]
+        v_max_v, eta_charge, t_filter_s = batt[r, _V_MAX], batt[r, _ETA_CHARGE], batt[r, _T_FILTER]
+        ageing, kp_a_per_v, ki_a_per_vs = batt[r, _AGEING], batt[r, _KP], batt[r, _KI]
         for k in range(n_steps):
             # Cloud modifiers interpolated from the cloud grid (docs/model.md §4.2).
             x = t_mid_s[k] / cloud_step_s
@@ -165,10 +187,10 @@ def _advance(
             p_net = _net_power_w(p_solar, _mppt_loss_w(p_solar, mppt_a, mppt_b, mppt_c), p_prop[k], p_sub)
             it_r, istar_r, integ_r, v_r, _ = _battery_step(
                 it_r, istar_r, integ_r, v_r, p_net, dt_s,
-                batt[r, 0], batt[r, 1], batt[r, 2], batt[r, 3], batt[r, 4], batt[r, 5],
-                batt[r, 6], batt[r, 7], batt[r, 8], batt[r, 9], batt[r, 10], batt[r, 11],
+                capacity_ah, e0_v, k_v_per_ah, a_v, b_per_ah, r_ohm,
+                v_max_v, eta_charge, t_filter_s, ageing, kp_a_per_v, ki_a_per_vs,
             )  # fmt: skip
-            soc_new = _state_of_charge(it_r, q, ageing)
+            soc_new = _state_of_charge(it_r, capacity_ah, ageing)
             if soc_new <= soc_min:
                 frac = (soc_r - soc_min) / (soc_r - soc_new) if soc_r > soc_new else 1.0
                 flight_time[r] = t_start_s + (k + frac) * dt_s
