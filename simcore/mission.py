@@ -28,7 +28,7 @@ from simcore.data import load_record
 from simcore.profile import FlightProfile, ProfileInputs
 from simcore.profile_cache import build_profile
 from simcore.pv import PVParams, load_pv
-from simcore.request import Clouds, Mission, MissionRequest, hhmm_to_hours
+from simcore.request import Clouds, Design, Mission, MissionRequest, hhmm_to_hours
 from simcore.trajectory import Trajectory, TrajectoryError, check_flyable
 
 
@@ -79,7 +79,7 @@ class MissionSetup:
     clouds: CloudParams | None  # None: clear sky
     temperature_overrides: tuple[float | None, float | None, float | None, float | None]
     aircraft: Aircraft
-    pv: PVParams  # eta_ref resolved from the calibration or the request
+    pv: PVParams  # eta_ref = η_c,ref from the request or the calibration (cell_efficiency_ref)
     pv_area_m2: float
     battery: BatteryParams  # scaled to the design capacity
     subsystem_power_w: float
@@ -218,6 +218,32 @@ def flight_profile(request: MissionRequest) -> FlightProfile:
     return build_profile(profile_inputs(request))
 
 
+def cell_efficiency_ref(design: Design, calibration: Calibration, pv: PVParams) -> float:
+    """η_c,ref of a design: the cell efficiency at the reference temperature T_ref [-]. docs/model.md §5, §9.
+
+    The array delivers P_solar = η_c,a η_c,T S_PV I_T with η_c,T = η_c,ref (1 − β_ref (T_c − T_ref)),
+    so η_c,ref is multiplied by the PV record's camber factor η_c,a whether it comes from the
+    request or from the calibration.
+
+    Parameters
+    ----------
+    design : Design
+        The request's ``design`` block; ``pv_efficiency_ref`` is η_c,ref itself when set.
+    calibration : Calibration
+        The aircraft file's calibrated product η_c,ref η_c,a, used when ``pv_efficiency_ref`` is null.
+    pv : PVParams
+        The PV record, for η_c,a.
+
+    Returns
+    -------
+    float
+        ``design.pv_efficiency_ref``, or ``calibration.pv_efficiency_product / pv.eta_camber``.
+    """
+    if design.pv_efficiency_ref is not None:
+        return design.pv_efficiency_ref
+    return calibration.pv_efficiency_product / pv.eta_camber
+
+
 def check_request(request: MissionRequest) -> None:
     """Checks that need the model (trajectory geometry); raises :class:`RequestError` naming the field."""
     turn = load_aircraft(request.design.aircraft).turn
@@ -258,11 +284,8 @@ def prepare(request: MissionRequest) -> MissionSetup:
     aircraft = load_aircraft(design.aircraft)
     calibration = read_calibration(design.aircraft)
 
-    pv = load_pv()
-    if design.pv_efficiency_ref is not None:
-        pv = dataclasses.replace(pv, eta_ref=design.pv_efficiency_ref)
-    else:
-        pv = dataclasses.replace(pv, eta_ref=calibration.pv_efficiency_product / pv.eta_camber)
+    pv_record = load_pv()
+    pv = dataclasses.replace(pv_record, eta_ref=cell_efficiency_ref(design, calibration, pv_record))
     battery = load_battery().for_capacity(design.battery_capacity_ah)
     temp = request.temperature
     to_h = _optional_hours
@@ -304,6 +327,7 @@ __all__ = [
     "Calibration",
     "MissionSetup",
     "RequestError",
+    "cell_efficiency_ref",
     "check_request",
     "cloud_params",
     "flight_profile",

@@ -152,7 +152,17 @@ class Design(_Block):
     aircraft: str = Field("cularis", description="built-in aircraft record")
     solar_coverage: float = Field(0.3, ge=0.0, le=1.0, description="α_S, PV area / wing area")
     battery_capacity_ah: float = Field(3.195, gt=0.0, le=100.0)
-    pv_efficiency_ref: float | None = Field(None, gt=0.0, lt=1.0, description="η_c,ref; null = aircraft file")
+    pv_efficiency_ref: float | None = Field(
+        None,
+        gt=0.0,
+        lt=1.0,
+        description=(
+            "η_c,ref, the PV cell efficiency at the reference cell temperature 25 °C; the array delivers "
+            "η_c,ref · η_c,a · (1 − β_ref (T_c − 25 °C)) of the irradiance on it, η_c,a being the camber factor "
+            "of the PV record (0.90) and the last factor the temperature derating; "
+            "null = the calibrated product η_c,ref · η_c,a of the aircraft file ÷ η_c,a"
+        ),
+    )
     subsystem_power_w: float | None = Field(None, ge=0.0, le=1000.0, description="P_sub; null = calibrated value")
 
     @field_validator("aircraft")
