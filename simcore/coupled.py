@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
@@ -30,20 +31,36 @@ DURATION_MARGIN = 0.15
 DURATION_MARGIN_S = 300.0
 
 
+class CoupledRuns(NamedTuple):
+    """Flight times of the coupled reference, the duration flown [s] and what the flight met."""
+
+    samples: RunSamples
+    duration_s: float
+    warnings: tuple[str, ...]
+
+
 def coupled_profile(request: MissionRequest, duration_s: float) -> FlightProfile:
-    """The continuous flight of ``duration_s`` as a profile whose initial segment is the whole flight."""
+    """The continuous flight of ``duration_s`` as a profile whose initial segment is the whole flight.
+
+    Its warnings are the continuous flight's own (the trim's and every step's propeller clamps).
+    """
     setup = setup_for(request)
     dt_s = setup.profile.dt_s
-    samples = continuous_samples(profile_inputs(request), int(np.ceil(duration_s / dt_s)) + 1)
+    notes: list[str] = []
+    samples = continuous_samples(profile_inputs(request), int(np.ceil(duration_s / dt_s)) + 1, notes)
     whole = ProfileSegment.from_columns(dt_s, samples)
     last = ProfileSegment.from_columns(dt_s, {name: values[-1:] for name, values in samples.items()})
-    return dataclasses.replace(setup.profile, cache_key=f"coupled-{setup.profile.cache_key}", initial=whole, loop=last)
+    return dataclasses.replace(
+        setup.profile,
+        cache_key=f"coupled-{setup.profile.cache_key}",
+        initial=whole,
+        loop=last,
+        warnings=tuple(dict.fromkeys(notes)),
+    )
 
 
-def simulate_coupled_runs(
-    request: MissionRequest, progress: Callable[[int], None] | None = None
-) -> tuple[RunSamples, float]:
-    """Flight times of every run with the coupled flight; also the flown duration [s]."""
+def simulate_coupled_runs(request: MissionRequest, progress: Callable[[int], None] | None = None) -> CoupledRuns:
+    """Flight times of every run with the coupled flight; also the flown duration [s] and the flight's warnings."""
     if request.clouds.enabled:
         raise RequestError(("clouds", "enabled"), "the coupled reference runs on clear sky only (set it to false)")
     runs = request.monte_carlo.runs
@@ -62,11 +79,13 @@ def simulate_coupled_runs(
             progress(k + 1)
     if np.any(flight_s[~censored] > duration_s):
         raise RuntimeError("the coupled flight ended after the flown duration; increase DURATION_MARGIN")
-    return RunSamples(start=0, flight_time_min=flight_s / 60.0, censored=censored), duration_s
+    samples = RunSamples(start=0, flight_time_min=flight_s / 60.0, censored=censored)
+    return CoupledRuns(samples, duration_s, coupled.profile.warnings)
 
 
 def simulate_coupled(request: MissionRequest, progress: Callable[[int], None] | None = None) -> MissionResult:
-    """The MissionResult of the coupled reference (``sortie simulate --coupled``)."""
+    """The MissionResult of the coupled reference (``sortie simulate --coupled``) with its own flight's warnings."""
     t0 = time.perf_counter()
-    samples, _ = simulate_coupled_runs(request, progress)
-    return summarize(request, samples, {"simulate": time.perf_counter() - t0}, engine="coupled")
+    runs = simulate_coupled_runs(request, progress)
+    timings = {"simulate": time.perf_counter() - t0}
+    return summarize(request, runs.samples, timings, engine="coupled", warnings=runs.warnings)

@@ -128,8 +128,13 @@ def summarize(
     samples: RunSamples,
     timings_s: dict[str, float] | None = None,
     engine: str = "fast",
+    warnings: Sequence[str] | None = None,
 ) -> MissionResult:
-    """The MissionResult of docs/model.md §7 from the samples of the whole batch."""
+    """The MissionResult of docs/model.md §7 from the samples of the whole batch.
+
+    ``warnings`` are those of the flight the samples were computed on; by default the request's
+    flight profile's (propeller clamps and the like).
+    """
     ft = samples.flight_time_min
     if len(samples) != request.monte_carlo.runs or samples.start != 0:
         raise ValueError(f"samples cover runs [{samples.start}, {samples.start + len(samples)}), "
@@ -150,7 +155,7 @@ def summarize(
         request_hash=request.request_hash(),
         model_version=MODEL_VERSION,
         engine=engine,
-        warnings=list(setup.profile.warnings),
+        warnings=list(setup.profile.warnings if warnings is None else warnings),
         timings_s=dict(timings_s or {}),
     )
 

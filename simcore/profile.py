@@ -165,7 +165,8 @@ class FlightProfile:
     initial, loop : ProfileSegment
         The two segments.
     warnings : tuple of str
-        Conditions met while computing it (propeller clamps, a loop that did not settle).
+        Conditions met while computing it: every propeller clamp, naming what was clamped
+        (docs/model.md §1), a loop that did not settle, a descent flown engine-off.
     """
 
     dt_s: float
@@ -324,15 +325,19 @@ def compute_profile(inputs: ProfileInputs) -> FlightProfile:
     return quasi_steady_profile(inputs) if inputs.fidelity == "quasi_steady" else six_dof_profile(inputs)
 
 
-def continuous_samples(inputs: ProfileInputs, n_samples: int) -> dict[str, np.ndarray]:
+def continuous_samples(inputs: ProfileInputs, n_samples: int, warnings: list[str]) -> dict[str, np.ndarray]:
     """The first ``n_samples`` of the flight flown without decoupling, as :meth:`FlightProfile.expand` gives them.
 
     The validation reference of docs/model.md §3: with ``six_dof`` fidelity the 6-DoF + autopilot flies
     the whole mission continuously (no periodic loop substituted), sampled every profile step;
     the quasi-steady flight is periodic by construction, so it is its profile expanded.
+    ``warnings`` receives what the flight met, as :attr:`FlightProfile.warnings` (the trim's and
+    every step's propeller clamps, naming what was clamped).
     """
     if inputs.fidelity == "quasi_steady":
-        return quasi_steady_profile(inputs).expand(n_samples)
+        profile = quasi_steady_profile(inputs)
+        warnings.extend(profile.warnings)
+        return profile.expand(n_samples)
     names = ("t_s", *CHANNELS)
-    history = continuous_flight(_closed_loop(inputs), n_samples * PROFILE_DT_S, PROFILE_DT_S, names)
+    history = continuous_flight(_closed_loop(inputs), n_samples * PROFILE_DT_S, PROFILE_DT_S, names, warnings)
     return _from_start(history, inputs.trajectory, names)

@@ -135,7 +135,26 @@ def test_far_outside_the_range_the_cubic_does_not_make_thrust(cularis):
     assert raw > 0.0
     notes: list[str] = []
     assert propulsion.thrust_n(1.2, 100.0, 12.4, prop, notes) == 0.0
-    assert notes
+    # 100 rpm at 12.4 m/s: J = 12.4 / (100/60 · 0.3048) = 24.409, held at advance_ratio_max = 1.
+    assert notes[0].startswith("propeller advance ratio J above advance_ratio_max = 1 clamped to it")
+    assert "in 1 point(s) at J = 24.409" in notes[0]
+    assert "C_T < 0 clamped to 0" in notes[1] and "C_P < 0 clamped to 0" in notes[2]
+
+
+def test_an_advance_ratio_beyond_the_bound_is_reported_even_without_a_negative_coefficient(cularis):
+    # An aircraft whose regression is trusted only up to J = 0.5: at J = 0.6 the coefficients are
+    # those at J = 0.5 (C_T = 0.044497 > 0, C_P = 0.029901 > 0, hand-computed above), and the clamp of J is reported.
+    prop = dataclasses.replace(cularis.propeller, advance_ratio_max=0.5)
+    notes: list[str] = []
+    c_t, c_p = propulsion.propeller_coefficients(np.array([0.4, 0.6, 0.7]), prop.pitch_ratio, prop, notes)
+    assert_allclose((c_t[1], c_p[1]), (0.044497, 0.029901), atol=2e-6)
+    assert c_t[1] == c_t[2] and c_p[1] == c_p[2]
+    assert notes == [
+        "propeller advance ratio J above advance_ratio_max = 0.5 clamped to it for C_T and C_P "
+        "in 2 point(s) at J = 0.600…0.700, outside the regression's range"
+    ]
+    with pytest.warns(propulsion.PropellerRangeWarning, match="advance ratio J above advance_ratio_max"):
+        propulsion.propeller_coefficients(0.6, prop.pitch_ratio, prop)
 
 
 def test_stopped_propeller_makes_no_thrust_and_draws_no_power(cularis):

@@ -26,7 +26,7 @@ CASES = {
 @pytest.mark.parametrize("case", list(CASES))
 def test_decoupled_flight_time_within_one_percent_of_coupled(case):
     request = CASES[case]
-    coupled, flown_s = simulate_coupled_runs(request)
+    coupled, flown_s, _ = simulate_coupled_runs(request)
     decoupled = simulate_runs(request, 0, 1)
     assert not coupled.censored.any()
     assert coupled.flight_time_min[0] * 60.0 < flown_s

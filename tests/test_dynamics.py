@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from simcore.aircraft import aero, dynamics
+from simcore.aircraft import aero, dynamics, propulsion
 from simcore.aircraft.model import load_aircraft
 from simcore.aircraft.trim import glide, trim
 
@@ -75,6 +75,18 @@ def test_trim_is_an_equilibrium_of_the_six_dof_equations(aircraft, plant):
     assert_allclose((thrust, power, flags), (t.thrust_n, t.prop_power_w, 0), rtol=1e-9)
     # Level flight on heading 0.3 rad: the NED velocity is V along the course, nothing vertical.
     assert_allclose(out[9:], [V * math.cos(0.3), V * math.sin(0.3), 0.0], atol=1e-10)
+
+
+def test_propeller_flags_name_each_clamp(plant):
+    # At 12.4 m/s the trim's 4301 rpm gives J = 0.568, inside the regression; 2000 rpm gives
+    # J = 12.4 / (2000/60 · 0.3048) = 1.220 > advance_ratio_max = 1, where C_T and C_P are negative.
+    all_three = propulsion.CLAMP_THRUST | propulsion.CLAMP_POWER | propulsion.CLAMP_ADVANCE_RATIO
+    assert dynamics.propeller(plant, 1.2, 4301.0, V)[2] == 0
+    thrust, power, flags = dynamics.propeller(plant, 1.2, 2000.0, V)
+    assert (thrust, power, flags) == (0.0, 0.0, all_three)
+    # A regression trusted only up to J = 0.5 clamps J at the trim, and nothing else.
+    thrust, _, flags = dynamics.propeller(plant._replace(j_max=0.5), 1.2, 4301.0, V)
+    assert flags == propulsion.CLAMP_ADVANCE_RATIO and thrust > 0.0
 
 
 def test_torque_free_body_conserves_energy_and_momentum_with_the_cg_offset(plant):

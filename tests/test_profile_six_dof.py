@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 
@@ -14,7 +15,9 @@ from simcore import profile as prof
 from simcore import profile_cache
 from simcore.aircraft import flight
 from simcore.aircraft.model import load_aircraft
+from simcore.aircraft.propulsion import PropellerRangeWarning
 from simcore.mission import flight_profile, profile_inputs
+from simcore.montecarlo import simulate
 from simcore.patterns import diamond, from_waypoints, lawnmower, variable_altitude_diamond
 from simcore.request import MissionRequest
 from sortie.commands import profile as profile_command
@@ -96,12 +99,14 @@ def test_decoupled_energy_matches_the_continuous_flight(cache):
     request = MissionRequest()
     n = 12_000
     decoupled = flight_profile(request).expand(n)
-    continuous = prof.continuous_samples(profile_inputs(request), n)
+    notes: list[str] = []
+    continuous = prof.continuous_samples(profile_inputs(request), n, notes)
     assert_allclose(continuous["t_s"], decoupled["t_s"])
     energy_decoupled = decoupled["prop_power_w"].sum() * 0.1
     energy_continuous = continuous["prop_power_w"].sum() * 0.1
     assert_allclose(energy_decoupled, energy_continuous, rtol=1e-3)
     assert_allclose(decoupled["altitude_msl_m"], continuous["altitude_msl_m"], atol=2.0)
+    assert notes == []  # the default mission clamps nothing
 
 
 def test_six_dof_and_quasi_steady_agree_on_the_energy(aircraft):
@@ -168,3 +173,42 @@ def test_user_waypoints_with_an_entry_path_and_the_lawnmower_fly_six_dof(aircraf
         track = np.column_stack([six.loop.north_m, six.loop.east_m]) + trajectory.start_ne_m
         nearest = np.min(np.hypot(*(track[:, None, :] - trajectory.loop_ne_m[None, :, :]).transpose(2, 0, 1)), axis=0)
         assert nearest.max() < 25.0
+
+
+def test_a_clamp_in_the_trim_and_in_flight_is_reported(aircraft):
+    # A propeller regression trusted only up to J = 0.5: the trim at 12.4 m/s runs beyond it
+    # (J = 0.685), so the trim and every integration step evaluate C_T and C_P at the bound.
+    narrow = dataclasses.replace(aircraft, propeller=dataclasses.replace(aircraft.propeller, advance_ratio_max=0.5))
+    setup = flight.closed_loop(narrow, diamond(), V, ALTITUDE, LATITUDE)
+    clamp = "propeller advance ratio J above advance_ratio_max = 0.5 clamped to it for C_T and C_P"
+    assert setup.trim.warnings and setup.trim.warnings[0].startswith(clamp)
+    state = setup.start()
+    setup.fly(state, 200)
+    notes = setup.warnings(state)
+    assert notes[0] == f"trim: {setup.trim.warnings[0]}"
+    assert notes[1:] == [f"{clamp} in 200 integration steps, outside the regression's range"]
+    # The continuous flight (the coupled reference) reports them too, never silently.
+    received: list[str] = []
+    flight.continuous_flight(setup, 0.1, 0.1, warnings=received)
+    assert received[1:] == [f"{clamp} in 100 integration steps, outside the regression's range"]
+    with pytest.warns(PropellerRangeWarning) as caught:
+        flight.continuous_flight(setup, 0.1, 0.1)
+    assert [str(w.message) for w in caught] == received
+
+
+def test_propeller_clamps_reach_the_mission_result(cache):
+    # In the descents of the variable-altitude diamond the autopilot throttles back until the
+    # propeller windmills (C_T, C_P < 0) and, briefly, idles beyond the regression's J range.
+    request = MissionRequest(mission={"trajectory": "variable_altitude_diamond"}, monte_carlo={"runs": 20})
+    result = simulate(request)
+    found = result.warnings
+    assert found == list(flight_profile(request).warnings)
+    for what in (
+        "propeller advance ratio J above advance_ratio_max = 1 clamped to it for C_T and C_P in ",
+        "propeller thrust coefficient C_T < 0 clamped to 0 in ",
+        "propeller power coefficient C_P < 0 clamped to 0 in ",
+    ):
+        assert any(
+            w.startswith(what) and w.endswith("integration steps, outside the regression's range")
+            for w in result.warnings
+        )

@@ -145,19 +145,27 @@ def environment(plant: Plant, north_m: float, altitude_m: float) -> tuple[float,
 
 @njit(cache=True)
 def propeller(plant: Plant, rho: float, rpm: float, airspeed: float) -> tuple[float, float, int]:
-    """Thrust [N], electrical power P_P [W] and clamp flags (1: C_T, 2: C_P) of the propeller. docs/model.md §1."""
+    """Thrust [N], electrical power P_P [W] and clamp flags of the propeller. docs/model.md §1.
+
+    The flags are a sum of :data:`~simcore.aircraft.propulsion.CLAMP_THRUST` (C_T < 0 set to 0),
+    :data:`~simcore.aircraft.propulsion.CLAMP_POWER` (C_P < 0 set to 0) and
+    :data:`~simcore.aircraft.propulsion.CLAMP_ADVANCE_RATIO` (J beyond ``advance_ratio_max``,
+    the regressions evaluated at the bound).
+    """
     rev_s = rpm / 60.0
     if rev_s <= 1e-9:
         return 0.0, 0.0, 0
     J = propulsion.advance_ratio(airspeed, rev_s, plant.diameter_m)
     c_t, c_p = propulsion.unclamped_coefficients(J, plant.pitch_ratio, plant.thrust_c, plant.power_c, plant.j_max)
     flags = 0
+    if J > plant.j_max:
+        flags |= propulsion.CLAMP_ADVANCE_RATIO
     if c_t < 0.0:
         c_t = 0.0
-        flags |= 1
+        flags |= propulsion.CLAMP_THRUST
     if c_p < 0.0:
         c_p = 0.0
-        flags |= 2
+        flags |= propulsion.CLAMP_POWER
     d2 = plant.diameter_m * plant.diameter_m
     thrust = rho * rev_s * rev_s * d2 * d2 * c_t
     power = rho * rev_s**3 * d2 * d2 * plant.diameter_m * c_p / plant.drive_efficiency
@@ -251,19 +259,20 @@ def derivatives(x: np.ndarray, controls: np.ndarray, plant: Plant, out: np.ndarr
 def rk4_step(x: np.ndarray, controls: np.ndarray, plant: Plant, dt: float, work: np.ndarray) -> tuple[float, int]:
     """Advance ``x`` in place by one classical Runge–Kutta step with the controls held.
 
-    ``work`` is a (5, 12) scratch array. Returns P_P [W] and the clamp flags at the step's start.
+    ``work`` is a (5, 12) scratch array. Returns P_P [W] at the step's start and the propeller clamp
+    flags of :func:`propeller` met at any of the four stages.
     """
     k1, k2, k3, k4, tmp = work[0], work[1], work[2], work[3], work[4]
     _, power, flags = derivatives(x, controls, plant, k1)
     for i in range(N_STATES):
         tmp[i] = x[i] + 0.5 * dt * k1[i]
-    derivatives(tmp, controls, plant, k2)
+    flags |= derivatives(tmp, controls, plant, k2)[2]
     for i in range(N_STATES):
         tmp[i] = x[i] + 0.5 * dt * k2[i]
-    derivatives(tmp, controls, plant, k3)
+    flags |= derivatives(tmp, controls, plant, k3)[2]
     for i in range(N_STATES):
         tmp[i] = x[i] + dt * k3[i]
-    derivatives(tmp, controls, plant, k4)
+    flags |= derivatives(tmp, controls, plant, k4)[2]
     for i in range(N_STATES):
         x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     return power, flags

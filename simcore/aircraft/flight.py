@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings as _warnings
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
-from simcore.aircraft import aero, dynamics
+from simcore.aircraft import aero, dynamics, propulsion
 from simcore.aircraft.model import Aircraft
 from simcore.aircraft.trim import TrimResult, trim
 from simcore.atmosphere import RHO0
@@ -40,6 +41,10 @@ MAX_LAPS = 12
 _TABLE_MARGIN_M = 200.0
 #: Steps simulated per call into compiled code while looking for a loop-start crossing.
 _CHUNK_STEPS = 50_000
+#: The propeller's clamp flags (:func:`simcore.aircraft.dynamics.propeller`), counted apart per step.
+CLAMP_FLAGS = np.array(
+    [propulsion.CLAMP_THRUST, propulsion.CLAMP_POWER, propulsion.CLAMP_ADVANCE_RATIO], dtype=np.int64
+)
 
 #: Recorded channels (columns of a history).
 CHANNELS = (
@@ -113,18 +118,19 @@ def _fly(
     stride: int,
     rec: np.ndarray,
     stop_at_loop_start: bool,
-) -> tuple[int, int, int, float, float, int]:
+    clamp_steps: np.ndarray,
+) -> tuple[int, int, int, float, float]:
     """Fly up to ``n_steps`` steps from time ``t0``, recording every ``stride``-th step into ``rec``.
 
     Returns (steps flown, segment, previous segment, previous progress, time of the loop-start
-    crossing or −1, steps with a clamped propeller coefficient). With ``stop_at_loop_start`` the
-    flight stops after the step in which the loop start is crossed.
+    crossing or −1). ``clamp_steps[i]`` counts the steps with the propeller clamp
+    ``CLAMP_FLAGS[i]`` (docs/model.md §1). With ``stop_at_loop_start`` the flight stops after the
+    step in which the loop start is crossed.
     """
     controls = np.empty(4)
     diag = np.empty(control.N_DIAGNOSTICS)
     work = np.empty((5, dynamics.N_STATES))
     t_cross = -1.0
-    clamped = 0
     marker = route.loop_start_progress
     for k in range(n_steps):
         t = t0 + k * dt
@@ -158,7 +164,9 @@ def _fly(
                 rec[row, 16 + i] = controls[i]
         power, flags = dynamics.rk4_step(x, controls, plant, dt, work)
         if flags != 0:
-            clamped += 1
+            for i in range(CLAMP_FLAGS.size):
+                if flags & CLAMP_FLAGS[i]:
+                    clamp_steps[i] += 1
         if recording:
             rec[row, 20] = power
             rec[row, 21] = diag[control.D_PSI_CMD]
@@ -169,8 +177,8 @@ def _fly(
             rec[row, 26] = segment
         prev_segment, prev_progress = segment, progress
         if stop_at_loop_start and t_cross >= 0.0:
-            return k + 1, segment, prev_segment, prev_progress, t_cross, clamped
-    return n_steps, segment, prev_segment, prev_progress, t_cross, clamped
+            return k + 1, segment, prev_segment, prev_progress, t_cross
+    return n_steps, segment, prev_segment, prev_progress, t_cross
 
 
 @dataclass
@@ -184,10 +192,11 @@ class FlightState:
     prev_progress: float = 0.0
     first: bool = True
     t_s: float = 0.0
-    clamped_steps: int = 0
+    #: Steps flown with each propeller clamp of :data:`CLAMP_FLAGS`.
+    clamp_steps: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(CLAMP_FLAGS.size, dtype=np.int64))
 
     def copy(self) -> FlightState:
-        return dataclasses.replace(self, x=self.x.copy(), ap=self.ap.copy())
+        return dataclasses.replace(self, x=self.x.copy(), ap=self.ap.copy(), clamp_steps=self.clamp_steps.copy())
 
 
 @dataclass
@@ -225,7 +234,7 @@ class ClosedLoop:
 
     def _fly(self, state: FlightState, n_steps: int, stride: int, stop: bool) -> tuple[np.ndarray, float]:
         rec = np.empty(((n_steps + stride - 1) // stride, N_CHANNELS))
-        steps, state.segment, state.prev_segment, state.prev_progress, t_cross, clamped = _fly(
+        steps, state.segment, state.prev_segment, state.prev_progress, t_cross = _fly(
             state.x,
             state.ap,
             state.segment,
@@ -241,11 +250,17 @@ class ClosedLoop:
             stride,
             rec,
             stop,
+            state.clamp_steps,
         )
         state.first = False
         state.t_s += steps * self.dt_s
-        state.clamped_steps += clamped
         return rec[: (steps + stride - 1) // stride], t_cross
+
+    def warnings(self, state: FlightState) -> list[str]:
+        """What the flight so far had to clamp (docs/model.md §1): the trim's propeller, then each step's."""
+        counts = {int(flag): int(n) for flag, n in zip(CLAMP_FLAGS, state.clamp_steps, strict=True)}
+        in_flight = propulsion.clamp_messages(counts, self.aircraft.propeller.advance_ratio_max, "integration steps")
+        return [*(f"trim: {note}" for note in self.trim.warnings), *in_flight]
 
     def fly_to_loop_start(self, state: FlightState, limit_s: float) -> tuple[np.ndarray, float]:
         """Fly (recording every step) until the loop start is crossed; returns the rows and the crossing time."""
@@ -386,18 +401,23 @@ def decoupled_flight(setup: ClosedLoop, dt_s: float, max_laps: int = MAX_LAPS) -
         notes.append(
             f"six_dof loop not periodic after {laps} laps (periodicity measure {measure:.2f} > 1); the last lap is used"
         )
-    if state.clamped_steps:
-        notes.append(f"propeller coefficients clamped at 0 in {state.clamped_steps} integration steps")
+    notes += setup.warnings(state)
     return DecoupledFlight(initial=initial, loop=loop, laps=laps, periodicity=measure, warnings=tuple(notes))
 
 
 def continuous_flight(
-    setup: ClosedLoop, duration_s: float, dt_s: float, channels: tuple[str, ...] = CHANNELS
+    setup: ClosedLoop,
+    duration_s: float,
+    dt_s: float,
+    channels: tuple[str, ...] = CHANNELS,
+    warnings: list[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """The whole flight without decoupling (the validation reference of docs/model.md §3), sampled every ``dt_s``.
 
     Samples are taken at t = k dt_s exactly (``dt_s`` must be a multiple of the integration step);
-    only ``channels`` are kept, which bounds the memory of a long flight.
+    only ``channels`` are kept, which bounds the memory of a long flight. ``warnings`` receives the
+    propeller clamps met (:meth:`ClosedLoop.warnings`); without it each is issued as a
+    :class:`~simcore.aircraft.propulsion.PropellerRangeWarning`, so that none is silent.
     """
     stride = int(round(dt_s / setup.dt_s))
     if abs(stride * setup.dt_s - dt_s) > 1e-12:
@@ -412,6 +432,12 @@ def continuous_flight(
         n = min(chunk, total - done)
         pieces.append(setup.fly(state, n, stride)[:, columns])
         done += n
+    notes = setup.warnings(state)
+    if warnings is None:
+        for note in notes:
+            _warnings.warn(note, propulsion.PropellerRangeWarning, stacklevel=2)
+    else:
+        warnings.extend(notes)
     rows = np.vstack(pieces)
     out = {name: rows[:, k].copy() for k, name in enumerate(channels)}
     if "psi_rad" in out:

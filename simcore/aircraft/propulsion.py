@@ -7,10 +7,11 @@ docs/model.md §1. With n = ω/60 [rev s-1], J = V/(n D) and β_p = k_p/D:
 
 C_T and C_P are the polynomial regressions of Budinger et al. (2020), "Scaling laws and
 regression models for the design of propellers", with coefficients from the aircraft record.
-Outside the fitted range they can turn negative (windmilling); they are clamped at 0 and every
-clamp is reported. Beyond ``advance_ratio_max`` (an idling propeller) the regressions are
-evaluated at that bound, where the record's coefficients are negative and clamp to 0: the cubic
-term would otherwise turn them positive again far outside the data.
+Outside the fitted range they can turn negative (windmilling); they are clamped at 0. Beyond
+``advance_ratio_max`` (an idling propeller) the regressions are evaluated at that bound, where the
+record's coefficients are negative and clamp to 0: the cubic term would otherwise turn them
+positive again far outside the data. Every clamp, of J as of C_T or C_P, is reported with what
+was clamped (:func:`clamp_messages`); nothing is clamped silently.
 
 The scalar kernels are ``register_jitable`` so that the 6-DoF integrator can call them.
 """
@@ -32,8 +33,42 @@ FloatArray = float | np.ndarray
 _STOPPED_REV_S = 1e-9
 
 
+#: Clamp flags of the compiled propeller (:func:`simcore.aircraft.dynamics.propeller`), one bit each.
+CLAMP_THRUST, CLAMP_POWER, CLAMP_ADVANCE_RATIO = 1, 2, 4
+#: What each clamp does, by flag.
+CLAMPS = {
+    CLAMP_ADVANCE_RATIO: "propeller advance ratio J above advance_ratio_max = {j_max:g} clamped to it for C_T and C_P",
+    CLAMP_THRUST: "propeller thrust coefficient C_T < 0 clamped to 0",
+    CLAMP_POWER: "propeller power coefficient C_P < 0 clamped to 0",
+}
+
+
 class PropellerRangeWarning(UserWarning):
-    """A propeller coefficient was clamped at 0 outside the regression's range."""
+    """A propeller coefficient or the advance ratio was clamped outside the regression's range."""
+
+
+def clamp_messages(counts: dict[int, int], j_max: float, counted: str) -> list[str]:
+    """One message per kind of propeller clamp met, saying what was clamped and how often. docs/model.md §1.
+
+    Parameters
+    ----------
+    counts : dict of int to int
+        Number of clamps by flag (:data:`CLAMP_THRUST`, …); kinds counted 0 are left out.
+    j_max : float
+        The propeller's ``advance_ratio_max`` [-].
+    counted : str
+        What the numbers count, written after them: ``"integration steps"``, ``"point(s) at J = …"``.
+
+    Returns
+    -------
+    list of str
+        In the order of :data:`CLAMPS`.
+    """
+    return [
+        f"{CLAMPS[flag].format(j_max=j_max)} in {counts[flag]} {counted}, outside the regression's range"
+        for flag in CLAMPS
+        if counts.get(flag, 0)
+    ]
 
 
 def regression_vector(regression: PropellerRegression) -> np.ndarray:
@@ -82,8 +117,9 @@ def propeller_coefficients(
     prop : Propeller
         Supplies the regression coefficients and the range bound ``advance_ratio_max``.
     warnings : list of str, optional
-        Receives one message per clamped coefficient. Without it a :class:`PropellerRangeWarning`
-        is issued instead: a clamp is never silent.
+        Receives one message per kind of clamp met (J beyond ``advance_ratio_max``, C_T < 0,
+        C_P < 0), naming what was clamped. Without it a :class:`PropellerRangeWarning` is issued
+        instead: a clamp is never silent.
 
     Returns
     -------
@@ -97,15 +133,17 @@ def propeller_coefficients(
         regression_vector(prop.power),
         prop.advance_ratio_max,
     )
+    j = np.asarray(J, dtype=float)
     messages = []
-    for name, value in (("C_T", c_t), ("C_P", c_p)):
-        negative = np.asarray(value < 0.0)
-        if negative.any():
-            j_at = np.broadcast_to(np.asarray(J, dtype=float), negative.shape)[negative]
-            messages.append(
-                f"propeller {name} < 0 clamped to 0 at {int(negative.sum())} point(s), "
-                f"J = {j_at.min():.3f}…{j_at.max():.3f} (outside the regression's range)"
-            )
+    for flag, clamped in (
+        (CLAMP_ADVANCE_RATIO, np.asarray(j > prop.advance_ratio_max)),
+        (CLAMP_THRUST, np.asarray(c_t < 0.0)),
+        (CLAMP_POWER, np.asarray(c_p < 0.0)),
+    ):
+        if clamped.any():
+            j_at = np.broadcast_to(j, clamped.shape)[clamped]
+            counted = f"point(s) at J = {j_at.min():.3f}…{j_at.max():.3f}"
+            messages += clamp_messages({flag: int(clamped.sum())}, prop.advance_ratio_max, counted)
     if messages:
         if warnings is None:
             for message in messages:
