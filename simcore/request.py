@@ -109,7 +109,7 @@ class Clouds(_Block):
     min_dwell_min: float = Field(10.0, ge=0.0, le=600.0, description="t_min, no transition before it")
     k_dni_min: float | None = Field(None, ge=0.0, le=1.0, description="overrides the preset's k_min,DNI")
     k_dhi_max: float | None = Field(None, ge=1.0, le=5.0, description="overrides the preset's k_max,DHI")
-    p_opaque: float = Field(0.3, ge=0.0, le=1.0)
+    p_opaque: float = Field(0.5, ge=0.0, le=1.0, description="p_op, probability that a cloudy episode is fully opaque")
     ramp_min: float = Field(20.0, gt=0.0, le=600.0, description="t_ramp, smoothing of cloud edges")
     step_min: float = Field(10.0, ge=1.0, le=60.0, description="Δt of the cloud grid")
 

@@ -18,6 +18,9 @@ def test_empty_request_is_the_study_default_case():
     assert str(r.date) == "2026-07-15" and r.start_time_lst == "12:00"
     assert r.clouds.enabled and r.clouds.preset == "moderate"
     assert (r.clouds.k_dni, r.clouds.k_dhi) == (0.2, 1.8)
+    # docs/model.md §4.2: t₀ = 1 h, t₁ = 1.5 h, t_min = 10 min, p_op = 0.5 (the study's), t_ramp = 20 min.
+    c = r.clouds
+    assert (c.mean_cloudy_h, c.mean_clear_h, c.min_dwell_min, c.p_opaque, c.ramp_min) == (1.0, 1.5, 10.0, 0.5, 20.0)
     assert r.design.solar_coverage == 0.3 and r.design.battery_capacity_ah == pytest.approx(3.195)
     assert r.monte_carlo.runs == 10_000 and r.mission.fidelity == "six_dof"
 
