@@ -2,11 +2,11 @@
 
 The decoupled strategy (the default) flies the initial segment and one periodic loop and repeats
 the loop for the rest of the mission. Here the 6-DoF + autopilot instead flies the *whole*
-mission continuously at 1 ms (:func:`simcore.profile.continuous_samples`), and the 0.1 s reference energy
-engine integrates the battery along that flight. The battery does not act back on the flight
-(the autopilot holds airspeed whatever the state of charge), so integrating the two one after the
-other over the same samples is the same computation as integrating them together. Clear sky only:
-this is what docs/model.md §3 compares on.
+mission continuously at 1 ms (:func:`simcore.profile.continuous_samples`), and the 0.1 s
+reference energy engine integrates the battery along that flight. The battery does not act back
+on the flight (the autopilot holds airspeed whatever the state of charge), so integrating the two
+one after the other over the same samples is the same computation as integrating them together.
+Clear sky only: this is what docs/model.md §3 compares on.
 """
 
 from __future__ import annotations

@@ -293,8 +293,9 @@ def _from_start(
 
 def _closed_loop(inputs: ProfileInputs) -> ClosedLoop:
     """The 6-DoF aircraft and its autopilot on the inputs' trajectory, trimmed at the start (docs/model.md §1–§3)."""
-    i = inputs
-    return closed_loop(i.aircraft, i.trajectory, i.airspeed_ms, i.altitude_msl_m, i.latitude_deg)
+    return closed_loop(
+        inputs.aircraft, inputs.trajectory, inputs.airspeed_ms, inputs.altitude_msl_m, inputs.latitude_deg
+    )
 
 
 def six_dof_profile(inputs: ProfileInputs) -> FlightProfile:
