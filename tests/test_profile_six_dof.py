@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 
@@ -11,13 +12,21 @@ import pytest
 from numpy.testing import assert_allclose
 
 from simcore import profile as prof
+from simcore import profile_cache
 from simcore.aircraft import flight
 from simcore.aircraft.model import load_aircraft
+from simcore.aircraft.propulsion import PropellerRangeWarning
+from simcore.mission import flight_profile, profile_inputs
+from simcore.montecarlo import simulate
+from simcore.patterns import diamond, from_waypoints, lawnmower, variable_altitude_diamond
 from simcore.request import MissionRequest
-from simcore.trajectory import diamond, from_waypoints, lawnmower, variable_altitude_diamond
 from sortie.commands import profile as profile_command
 
 V, ALTITUDE, LATITUDE = 12.4, 206.0, 52.2297
+
+
+def _inputs(aircraft, trajectory, fidelity="quasi_steady"):
+    return prof.ProfileInputs(aircraft, trajectory, V, ALTITUDE, LATITUDE, fidelity)
 
 
 @pytest.fixture(scope="module")
@@ -34,9 +43,9 @@ def decoupled(aircraft):
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
     monkeypatch.setenv("SORTIE_PROFILE_CACHE", str(tmp_path / "profiles"))
-    prof._memo.clear()
+    profile_cache._memo.clear()
     yield tmp_path / "profiles"
-    prof._memo.clear()
+    profile_cache._memo.clear()
 
 
 def test_loop_becomes_periodic(decoupled):
@@ -76,38 +85,40 @@ def test_loop_closes_and_joins_the_initial_segment(decoupled):
 
 
 def test_default_request_flies_six_dof(cache):
-    profile = prof.flight_profile(MissionRequest())
+    profile = flight_profile(MissionRequest())
     assert profile.fidelity == "six_dof"
     assert profile.warnings == ()
     assert profile.initial.north_m[0] == 0.0 and profile.initial.east_m[0] == 0.0
     assert list(cache.glob("six_dof-*.npz"))
-    prof._memo.clear()
-    assert prof.flight_profile(MissionRequest()) == profile
+    profile_cache._memo.clear()
+    assert flight_profile(MissionRequest()) == profile
 
 
 def test_decoupled_energy_matches_the_continuous_flight(cache):
     # 20 minutes: the periodic loop stands in for every lap after the first crossing.
     request = MissionRequest()
     n = 12_000
-    decoupled = prof.flight_profile(request).expand(n)
-    continuous = prof.continuous_samples(request, n)
+    decoupled = flight_profile(request).expand(n)
+    notes: list[str] = []
+    continuous = prof.continuous_samples(profile_inputs(request), n, notes)
     assert_allclose(continuous["t_s"], decoupled["t_s"])
     energy_decoupled = decoupled["prop_power_w"].sum() * 0.1
     energy_continuous = continuous["prop_power_w"].sum() * 0.1
     assert_allclose(energy_decoupled, energy_continuous, rtol=1e-3)
     assert_allclose(decoupled["altitude_msl_m"], continuous["altitude_msl_m"], atol=2.0)
+    assert notes == []  # the default mission clamps nothing
 
 
 def test_six_dof_and_quasi_steady_agree_on_the_energy(aircraft):
-    six = prof.six_dof_profile(aircraft, diamond(), V, ALTITUDE, LATITUDE)
-    quasi = prof.quasi_steady_profile(aircraft, diamond(), V, ALTITUDE, LATITUDE)
+    six = prof.six_dof_profile(_inputs(aircraft, diamond(), "six_dof"))
+    quasi = prof.quasi_steady_profile(_inputs(aircraft, diamond()))
     assert_allclose(six.loop.prop_power_w.mean(), quasi.loop.prop_power_w.mean(), rtol=0.02)
     assert_allclose(six.loop_period_s, quasi.loop_period_s, rtol=0.03)
     assert_allclose(six.loop.airspeed_ms, V, atol=0.5)
 
 
 def test_variable_altitude_diamond_climbs_and_descends(aircraft):
-    six = prof.six_dof_profile(aircraft, variable_altitude_diamond(), V, ALTITUDE, LATITUDE)
+    six = prof.six_dof_profile(_inputs(aircraft, variable_altitude_diamond(), "six_dof"))
     altitude = six.loop.altitude_msl_m
     assert_allclose((altitude.min(), altitude.max()), (206.0, 231.0), atol=3.0)
     climbing = np.gradient(altitude) > 0.05
@@ -131,7 +142,7 @@ def test_profile_command_writes_a_plot_page(cache, tmp_path, capsys):
 
 def test_profile_figure_plots_the_profile():
     request = MissionRequest(mission={"fidelity": "quasi_steady"})
-    profile = prof.quasi_steady_profile(load_aircraft(), diamond(), V, ALTITUDE, LATITUDE)
+    profile = prof.quasi_steady_profile(_inputs(load_aircraft(), diamond()))
     fig = profile_command.profile_figure(request, profile)
     track = next(t for t in fig.data if t.name == "loop")
     assert_allclose(track.x, profile.loop.east_m)
@@ -153,8 +164,8 @@ def test_profile_command_rejects_an_invalid_request(tmp_path, capsys):
 def test_user_waypoints_with_an_entry_path_and_the_lawnmower_fly_six_dof(aircraft):
     square = from_waypoints([(300, 0), (300, 300), (0, 300), (0, 0)], entry_ne=[(-200.0, 100.0)])
     for trajectory in (square, lawnmower()):
-        six = prof.six_dof_profile(aircraft, trajectory, V, ALTITUDE, LATITUDE)
-        quasi = prof.quasi_steady_profile(aircraft, trajectory, V, ALTITUDE, LATITUDE)
+        six = prof.six_dof_profile(_inputs(aircraft, trajectory, "six_dof"))
+        quasi = prof.quasi_steady_profile(_inputs(aircraft, trajectory))
         assert six.warnings == ()
         assert six.initial.north_m[0] == 0.0 and six.initial.east_m[0] == 0.0
         assert_allclose(six.loop_period_s, quasi.loop_period_s, rtol=0.03)
@@ -162,3 +173,42 @@ def test_user_waypoints_with_an_entry_path_and_the_lawnmower_fly_six_dof(aircraf
         track = np.column_stack([six.loop.north_m, six.loop.east_m]) + trajectory.start_ne_m
         nearest = np.min(np.hypot(*(track[:, None, :] - trajectory.loop_ne_m[None, :, :]).transpose(2, 0, 1)), axis=0)
         assert nearest.max() < 25.0
+
+
+def test_a_clamp_in_the_trim_and_in_flight_is_reported(aircraft):
+    # A propeller regression trusted only up to J = 0.5: the trim at 12.4 m/s runs beyond it
+    # (J = 0.685), so the trim and every integration step evaluate C_T and C_P at the bound.
+    narrow = dataclasses.replace(aircraft, propeller=dataclasses.replace(aircraft.propeller, advance_ratio_max=0.5))
+    setup = flight.closed_loop(narrow, diamond(), V, ALTITUDE, LATITUDE)
+    clamp = "propeller advance ratio J above advance_ratio_max = 0.5 clamped to it for C_T and C_P"
+    assert setup.trim.warnings and setup.trim.warnings[0].startswith(clamp)
+    state = setup.start()
+    setup.fly(state, 200)
+    notes = setup.warnings(state)
+    assert notes[0] == f"trim: {setup.trim.warnings[0]}"
+    assert notes[1:] == [f"{clamp} in 200 integration steps, outside the regression's range"]
+    # The continuous flight (the coupled reference) reports them too, never silently.
+    received: list[str] = []
+    flight.continuous_flight(setup, 0.1, 0.1, warnings=received)
+    assert received[1:] == [f"{clamp} in 100 integration steps, outside the regression's range"]
+    with pytest.warns(PropellerRangeWarning) as caught:
+        flight.continuous_flight(setup, 0.1, 0.1)
+    assert [str(w.message) for w in caught] == received
+
+
+def test_propeller_clamps_reach_the_mission_result(cache):
+    # In the descents of the variable-altitude diamond the autopilot throttles back until the
+    # propeller windmills (C_T, C_P < 0) and, briefly, idles beyond the regression's J range.
+    request = MissionRequest(mission={"trajectory": "variable_altitude_diamond"}, monte_carlo={"runs": 20})
+    result = simulate(request)
+    found = result.warnings
+    assert found == list(flight_profile(request).warnings)
+    for what in (
+        "propeller advance ratio J above advance_ratio_max = 1 clamped to it for C_T and C_P in ",
+        "propeller thrust coefficient C_T < 0 clamped to 0 in ",
+        "propeller power coefficient C_P < 0 clamped to 0 in ",
+    ):
+        assert any(
+            w.startswith(what) and w.endswith("integration steps, outside the regression's range")
+            for w in result.warnings
+        )
