@@ -50,7 +50,7 @@ class Calibration:
 
 
 @dataclass(frozen=True)
-class Irradiance:
+class IrradianceModel:
     """Clear-sky model choice and the local adjustment of docs/model.md §4.1."""
 
     edition: str
@@ -75,7 +75,7 @@ class MissionSetup:
     standard_meridian_deg: float
     elevation_m: float
     climate: Climate
-    irradiance: Irradiance
+    irradiance: IrradianceModel
     clouds: CloudParams | None  # None: clear sky
     temperature_overrides: tuple[float | None, float | None, float | None, float | None]
     aircraft: Aircraft
@@ -253,7 +253,7 @@ def check_request(request: MissionRequest) -> None:
         raise RequestError(tuple(err.field.split(".")), err.message) from err
 
 
-def _irradiance(request: MissionRequest, climate: Climate) -> Irradiance:
+def _irradiance(request: MissionRequest, climate: Climate) -> IrradianceModel:
     irr = request.irradiance
     bias_b, bias_d = irr.bias_dni_wm2, irr.bias_dhi_wm2
     sigma_b, sigma_d = irr.sigma_dni_wm2, irr.sigma_dhi_wm2
@@ -263,7 +263,7 @@ def _irradiance(request: MissionRequest, climate: Climate) -> Irradiance:
         bias_d = float(clearsky.sigma_shifted_bias(bias_d, sigma_d, irr.sigma_shift))
         sigma_b = sigma_d = 0.0
     tau = None if irr.tau_b is None else (irr.tau_b, irr.tau_d)
-    return Irradiance(
+    return IrradianceModel(
         edition=irr.ashrae_edition or climate.edition,
         tau_override=tau,
         bias_dni_wm2=bias_b,
