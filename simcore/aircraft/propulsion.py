@@ -6,7 +6,8 @@ docs/model.md §1. With n = ω/60 [rev s-1], J = V/(n D) and β_p = k_p/D:
     P_P = ρ n³ D⁵ C_P(J, β_p) / (η_motor η_ESC)
 
 C_T and C_P are the polynomial regressions of Budinger et al. (2020), "Scaling laws and
-regression models for the design of propellers", with coefficients from the aircraft record.
+similarity models for the preliminary design of multirotor drones", Aerospace Science and
+Technology 98, 105658 (doi:10.1016/j.ast.2019.105658), with coefficients from the aircraft record.
 Outside the fitted range they can turn negative (windmilling); they are clamped at 0. Beyond
 ``advance_ratio_max`` (an idling propeller) the regressions are evaluated at that bound, where the
 record's coefficients are negative and clamp to 0: the cubic term would otherwise turn them
