@@ -11,12 +11,16 @@ from __future__ import annotations
 import datetime as dt
 import hashlib
 import json
-from typing import Annotated, Literal
+import unicodedata
+from typing import Annotated, Any, Literal
 
 from pydantic import (
+    AfterValidator,
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
+    ValidationInfo,
     field_validator,
     model_validator,
 )
@@ -34,6 +38,43 @@ CLOUD_PRESETS: dict[str, tuple[float, float]] = {
 
 HHMM = Annotated[str, Field(pattern=r"^([01]\d|2[0-3]):[0-5]\d$", examples=["12:00"])]
 
+#: The dates the model supports: its sun position uses day of year only and its τ tables and
+#: temperature normals describe the present climate (docs/model.md §4.1, §4.3); the range also
+#: keeps every date plus the longest flight a valid calendar date.
+DATE_MIN, DATE_MAX = dt.date(1950, 1, 1), dt.date(2100, 12, 31)
+
+
+def _field_error(message: str) -> PydanticCustomError:
+    return PydanticCustomError("value_error", message)
+
+
+#: Control characters a text may hold (layout only).
+_LAYOUT = frozenset("\t\n\r")
+
+
+def _plain_text(value: str) -> str:
+    """Refuse control characters (NUL among them) and unpaired surrogates, which no store or page can carry."""
+    for position, char in enumerate(value):
+        category = unicodedata.category(char)
+        if category == "Cs":
+            raise _field_error(f"unpaired surrogate U+{ord(char):04X} at position {position}")
+        if category == "Cc" and char not in _LAYOUT:
+            raise _field_error(f"control character U+{ord(char):04X} at position {position}")
+    return value
+
+
+def _count(value: Any) -> Any:
+    """Counts are JSON integers: a string or a boolean is not read as one."""
+    if isinstance(value, bool | str | bytes):
+        raise PydanticCustomError("int_type", "Input should be a valid integer, not a string or a boolean")
+    return value
+
+
+#: Free text: any printable Unicode.
+Text = Annotated[str, AfterValidator(_plain_text)]
+#: An integer count (strict: ``"10"`` and ``true`` are refused, ``10.0`` is 10).
+Count = Annotated[int, BeforeValidator(_count)]
+
 
 def hhmm_to_hours(value: str) -> float:
     """``"HH:MM"`` → decimal hours."""
@@ -48,17 +89,13 @@ def hours_to_hhmm(hours: float) -> str:
 
 
 class _Block(BaseModel):
-    """Base of every request block: unknown fields are errors, values are immutable."""
+    """Base of every request block: unknown fields are errors, values are immutable, numbers are finite."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-def _field_error(message: str) -> PydanticCustomError:
-    return PydanticCustomError("value_error", message)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class Location(_Block):
-    name: str = Field("Warsaw", max_length=200)
+    name: Text = Field("Warsaw", max_length=200)
     latitude_deg: float = Field(52.2297, ge=-89.0, le=89.0, description="geodetic latitude, north positive")
     longitude_deg: float = Field(21.0122, ge=-180.0, le=180.0, description="east positive")
     standard_meridian_deg: float = Field(
@@ -172,7 +209,7 @@ class Diamond(_Block):
 class Lawnmower(_Block):
     leg_m: float = Field(400.0, gt=0.0, le=20000.0, description="length of each parallel leg")
     spacing_m: float = Field(100.0, gt=0.0, le=5000.0, description="distance between legs")
-    legs: int = Field(4, ge=2, le=100, description="number of parallel legs (even closes the loop cleanly)")
+    legs: Count = Field(4, ge=2, le=100, description="number of parallel legs (even closes the loop cleanly)")
 
 
 class VariableAltitude(_Block):
@@ -199,6 +236,17 @@ class Mission(_Block):
     min_soc: float = Field(0.15, ge=0.0, lt=1.0)
     max_duration_h: float = Field(24.0, gt=0.0, le=72.0, description="longer flights are reported censored")
 
+    @field_validator("entry_waypoints_ne_m")
+    @classmethod
+    def _entry_needs_waypoints(
+        cls, value: list[tuple[float, float]] | None, info: ValidationInfo
+    ) -> list[tuple[float, float]] | None:
+        # Only the waypoints trajectory flies an entry path; elsewhere it would be silently ignored.
+        trajectory = info.data.get("trajectory")
+        if value is not None and trajectory is not None and trajectory != "waypoints":
+            raise _field_error("entry_waypoints_ne_m is only used with trajectory 'waypoints'")
+        return value
+
     @model_validator(mode="after")
     def _consistency(self) -> Mission:
         if self.min_soc >= self.initial_soc:
@@ -217,16 +265,21 @@ class Uncertainty(_Block):
 
 
 class MonteCarlo(_Block):
-    runs: int = Field(10_000, ge=1, le=1_000_000)
-    seed: int = Field(1, ge=0, le=2**63 - 1)
+    runs: Count = Field(10_000, ge=1, le=1_000_000)
+    seed: Count = Field(1, ge=0, le=2**63 - 1)
 
 
 class MissionRequest(_Block):
     """A mission-feasibility question (INTERFACE.md). ``MissionRequest()`` is the study's default case."""
 
-    label: str | None = Field(None, max_length=500, description="free text, not part of the request hash")
+    label: Text | None = Field(None, max_length=500, description="free text, not part of the request hash")
     location: Location = Location()
-    date: dt.date = dt.date(2026, 7, 15)
+    date: dt.date = Field(
+        dt.date(2026, 7, 15),
+        ge=DATE_MIN,
+        le=DATE_MAX,
+        description=f"day of the flight, {DATE_MIN.isoformat()} … {DATE_MAX.isoformat()} (the model's range)",
+    )
     start_time_lst: HHMM = "12:00"
     required_duration_min: float = Field(40.0, gt=0.0, le=72 * 60.0)
     irradiance: Irradiance = Irradiance()

@@ -12,7 +12,7 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from simcore.request import MissionRequest
+from simcore.request import Count, MissionRequest
 
 #: The σ-shifts α_σ of the study's confidence bands (docs/model.md §4.1, §8).
 SIGMA_SHIFTS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
@@ -39,25 +39,25 @@ def _group_names() -> tuple[str, ...]:
 class StudyOptions(BaseModel):
     """How a study is run; what a kind does not use is ignored (and left out of its identity)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
-    step_min: int = Field(STEP_MIN, ge=1, le=24 * 60, description="start-time step of the scans, minutes")
+    step_min: Count = Field(STEP_MIN, ge=1, le=24 * 60, description="start-time step of the scans, minutes")
     sigma_shifts: list[SigmaShift] = Field(
         default_factory=lambda: list(SIGMA_SHIFTS),
         min_length=1,
         max_length=15,
         description="α_σ of the confidence bands of a yearly scan (the median α_σ = 0 is always scanned)",
     )
-    runs: int | None = Field(
+    runs: Count | None = Field(
         None, ge=1, le=1_000_000, description="Monte Carlo runs per daily case of a group (default: the study's)"
     )
-    day_step: int = Field(1, ge=1, le=366, description="scan every day_step-th day of the year")
+    day_step: Count = Field(1, ge=1, le=366, description="scan every day_step-th day of the year")
 
 
 class StudyRequest(BaseModel):
     """The body of ``POST /api/v1/studies``: a study of docs/model.md §8 on a base mission."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
     kind: str = Field(
         description="the study kind",
