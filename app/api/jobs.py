@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -28,6 +29,9 @@ class JobType:
 MISSION = JobType("mission", "mission", "runs")
 STUDY = JobType("study", "study", "units")
 
+#: What the queue names its jobs (``uuid4().hex``); anything else names no job.
+_JOB_ID = re.compile(r"[0-9a-f]{32}")
+
 
 def invalid(loc: tuple[Any, ...], message: str, value: Any, kind: str = "value_error") -> RequestValidationError:
     """The 422 of a body field (``loc`` within the body)."""
@@ -46,16 +50,32 @@ def submit(queue: JobQueue, settings: Settings, kind_name: str, request: Any, re
     return view
 
 
+def not_found(job: JobType, job_id: str) -> HTTPException:
+    return HTTPException(status.HTTP_404_NOT_FOUND, f"no {job.noun} {job_id!r}")
+
+
+def require_id(job: JobType, job_id: str) -> None:
+    """A 404, without asking the database, for a path that cannot be a job id (a NUL, a made-up name)."""
+    if _JOB_ID.fullmatch(job_id) is None:
+        raise not_found(job, job_id)
+
+
+def lookup(job: JobType, queue: JobQueue, job_id: str) -> JobView:
+    """The view of the job of this family with that id; 404 when there is none."""
+    require_id(job, job_id)
+    return found(job, queue, queue.get(job_id), job_id)
+
+
 def found(job: JobType, queue: JobQueue, view: JobView | None, job_id: str) -> JobView:
     """The view, or a 404 when there is no job of this family with that id."""
     if view is None or view.kind not in queue.kinds.of_family(job.family):
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no {job.noun} {job_id!r}")
+        raise not_found(job, job_id)
     return view
 
 
 def succeeded(job: JobType, queue: JobQueue, job_id: str) -> JobView:
     """The view of a succeeded job; 409 saying why otherwise."""
-    view = found(job, queue, queue.get(job_id), job_id)
+    view = lookup(job, queue, job_id)
     if view.status is Status.SUCCEEDED:
         return view
     if view.status is Status.FAILED:
@@ -70,11 +90,11 @@ def succeeded(job: JobType, queue: JobQueue, job_id: str) -> JobView:
 
 def cancel(job: JobType, queue: JobQueue, job_id: str) -> JobView:
     """Cancel a queued or running job; 409 when it already succeeded or failed."""
-    found(job, queue, queue.get(job_id), job_id)
+    lookup(job, queue, job_id)
     try:
         view = queue.cancel(job_id)
     except JobNotFound:
-        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no {job.noun} {job_id!r}") from None
+        raise not_found(job, job_id) from None
     if view.status in (Status.SUCCEEDED, Status.FAILED):
         raise HTTPException(status.HTTP_409_CONFLICT, f"the {job.noun} already {view.status.value}")
     return view

@@ -5,6 +5,7 @@ from __future__ import annotations
 import base64
 import binascii
 import datetime as dt
+import re
 from collections.abc import Sequence
 from typing import Any
 
@@ -23,15 +24,21 @@ def encode_cursor(created_at: dt.datetime, job_id: str) -> str:
     return base64.urlsafe_b64encode(f"{created_at.isoformat()}|{job_id}".encode()).decode()
 
 
+#: The ids the queue gives its jobs (``uuid4().hex``).
+_JOB_ID = re.compile(r"[0-9a-f]{32}")
+
+
 def decode_cursor(cursor: str) -> tuple[dt.datetime, str]:
+    """The (created_at in UTC, job id) of a cursor; :class:`InvalidCursor` for anything this API did not write."""
     try:
         stamp, job_id = base64.urlsafe_b64decode(cursor.encode()).decode().split("|")
         created_at = dt.datetime.fromisoformat(stamp)
-    except (binascii.Error, UnicodeError, ValueError) as err:
+        if created_at.tzinfo is None or _JOB_ID.fullmatch(job_id) is None:
+            raise ValueError("not a stamp and a job id")
+        # In UTC here, so that the comparison never moves a date past year 9999 (9999-12-31T23:59-14:00).
+        return created_at.astimezone(dt.UTC), job_id
+    except (binascii.Error, UnicodeError, ValueError, OverflowError) as err:
         raise InvalidCursor("not a cursor returned by this API") from err
-    if created_at.tzinfo is None:
-        raise InvalidCursor("not a cursor returned by this API")
-    return created_at, job_id
 
 
 _VIEW_COLUMNS = (

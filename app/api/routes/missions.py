@@ -65,6 +65,7 @@ async def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
     """Status, progress (runs done of total), timestamps, error, request and success summary of a mission."""
     # The most frequent request (clients poll it): the database read is the only step that
     # leaves the event loop; checking the response model stays on it.
+    jobs.require_id(jobs.MISSION, mission_id)
     view = await run_in_threadpool(queue.get, mission_id)
     return MissionStatus.of(jobs.found(jobs.MISSION, queue, view, mission_id))
 

@@ -55,6 +55,7 @@ def list_studies(
 @router.get("/{study_id}", response_model=StudyStatus, responses=_NOT_FOUND)
 async def get_study(study_id: str, queue: QueueDep) -> StudyStatus:
     """Status, progress (work units done of total), timestamps, error and request of a study."""
+    jobs.require_id(jobs.STUDY, study_id)
     return StudyStatus.of(jobs.found(jobs.STUDY, queue, await run_in_threadpool(queue.get, study_id), study_id))
 
 
