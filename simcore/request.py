@@ -44,8 +44,9 @@ HHMM = Annotated[str, Field(pattern=r"^([01]\d|2[0-3]):[0-5]\d$", examples=["12:
 DATE_MIN, DATE_MAX = dt.date(1950, 1, 1), dt.date(2100, 12, 31)
 
 
-def _field_error(message: str) -> PydanticCustomError:
-    return PydanticCustomError("value_error", message)
+def _field_error(message: str, *fields: str) -> PydanticCustomError:
+    """A value error; ``fields`` lists the fields a rule across a block relates, the checked one first."""
+    return PydanticCustomError("value_error", message, {"fields": list(fields)} if fields else None)
 
 
 #: Control characters a text may hold (layout only).
@@ -157,10 +158,15 @@ class Clouds(_Block):
         for name in ("mean_cloudy_h", "mean_clear_h"):
             if getattr(self, name) < floor_h - 1e-12:
                 raise _field_error(
-                    f"{name} must be >= min_dwell_min + step_min = {floor_h:.4g} h (got {getattr(self, name):g} h)"
+                    f"{name} must be >= min_dwell_min + step_min = {floor_h:.4g} h (got {getattr(self, name):g} h)",
+                    name,
+                    "min_dwell_min",
+                    "step_min",
                 )
         if self.ramp_min < self.step_min:
-            raise _field_error(f"ramp_min must be >= step_min = {self.step_min:g} min (got {self.ramp_min:g})")
+            raise _field_error(
+                f"ramp_min must be >= step_min = {self.step_min:g} min (got {self.ramp_min:g})", "ramp_min", "step_min"
+            )
         return self
 
     @property

@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+from pydantic import BaseModel, ValidationError
 
 from simcore import MODEL_VERSION
 from simcore.jobs import MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput, run_job
@@ -568,6 +569,39 @@ def merge(name: str, outputs: Iterable[UnitOutput], options: GroupOptions | None
     }
 
 
+def _quantity(name: str, value: Any) -> str:
+    unit = next((f" {u}" for u in ("h", "min") if name.endswith(f"_{u}")), "")
+    return f"{value:g}{unit}" if isinstance(value, int | float) else f"{value!r}"
+
+
+def _conflict(name: str, base: MissionRequest, err: ValidationError) -> RequestError:
+    """Why a case of group ``name`` cannot be built on ``base``: the base mission's field, and the group's value.
+
+    ``err`` is the case request's first error. A rule across a block (its ``fields`` context)
+    names the related field the group leaves to the base mission (the one the base sets, if any),
+    and the message says which values the group set.
+    """
+    error = err.errors(include_url=False)[0]
+    loc = tuple(str(part) for part in error["loc"])
+    rule = error["msg"].removeprefix("Value error, ")
+    case, block = error["input"], base
+    for part in loc:
+        block = getattr(block, part, None)
+    related = (error.get("ctx") or {}).get("fields", [])
+    if isinstance(block, BaseModel) and isinstance(case, dict) and related:
+        given = block.model_dump(mode="json")
+        forced = [f for f in related if f in case and case[f] != given.get(f)]
+        left = [f for f in related if f not in forced]
+        if forced and left:
+            field_name = next((f for f in left if f in block.model_fields_set), left[0])
+            sets = ", ".join(f"{f} = {_quantity(f, case[f])}" for f in forced)
+            with_value = f"{field_name} = {_quantity(field_name, given[field_name])}"
+            return RequestError(
+                ("request", *loc, field_name), f"the group {name} sets {sets}; with {with_value}: {rule}"
+            )
+    return RequestError(("request", *loc), f"the group {name} cannot use this base mission: {rule}")
+
+
 class GroupKind(StudyKind):
     """``group``: one study group of docs/model.md §8 on the base mission."""
 
@@ -586,6 +620,8 @@ class GroupKind(StudyKind):
         super().check(study)
         try:
             group_cases(str(study.group), GroupOptions.of(study))
+        except ValidationError as err:
+            raise _conflict(str(study.group), study.request, err) from err
         except ValueError as err:
             raise RequestError(("request",), f"the group {study.group!r} cannot use this base mission: {err}") from err
 
