@@ -11,6 +11,7 @@ from fastapi import HTTPException, Response, status
 from fastapi.exceptions import RequestValidationError
 
 from app.admission import Refused, admit
+from app.api.schemas import client_error
 from app.models import Status
 from app.queue import InvalidCursor, JobNotFound, JobQueue, JobView
 from app.settings import Settings
@@ -79,7 +80,7 @@ def succeeded(job: JobType, queue: JobQueue, job_id: str) -> JobView:
     if view.status is Status.SUCCEEDED:
         return view
     if view.status is Status.FAILED:
-        raise HTTPException(status.HTTP_409_CONFLICT, f"the {job.noun} failed: {view.error}")
+        raise HTTPException(status.HTTP_409_CONFLICT, f"the {job.noun} failed: {client_error(view)}")
     if view.status is Status.CANCELLED:
         raise HTTPException(status.HTTP_409_CONFLICT, f"the {job.noun} was cancelled")
     done, total = (view.runs_done, view.runs_total) if job.unit == "runs" else (view.units_done, view.units_total)

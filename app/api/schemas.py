@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+import re
 from typing import Any, Literal
 
 from pydantic import BaseModel, Field
@@ -38,6 +39,27 @@ class Progress(BaseModel):
     fraction: float = Field(ge=0.0, le=1.0)
 
 
+#: How the queue words a failure inside a computation: a unit's last attempt raised (the worker
+#: stores ``Type: message``), or the merge raised.
+_RAISED = re.compile(r"unit \d+ failed after \d+ attempts: (?P<type>[A-Za-z_][\w.]*): |merging the units failed: ")
+
+
+def client_error(view: JobView) -> str | None:
+    """Why a job failed, as clients are told: the exception's type and where to look, not its message.
+
+    A computation's message may carry paths, values and internals; it stays in the service log and
+    in the database (``units.last_error``, ``jobs.error``) for the operator. The queue's own
+    reasons (a lease that expired, a job stranded by a migration) are shown as they are.
+    """
+    if view.error is None:
+        return None
+    raised = _RAISED.match(view.error)
+    if raised is None:
+        return view.error
+    what = f"the computation failed ({raised['type']})" if raised["type"] else "merging the results failed"
+    return f"{what}; see the service log, job {view.id}"
+
+
 class MissionStatus(BaseModel):
     id: str
     status: StatusName
@@ -70,7 +92,7 @@ class MissionStatus(BaseModel):
             created_at=view.created_at,
             started_at=view.started_at,
             finished_at=view.finished_at,
-            error=view.error,
+            error=client_error(view),
             request=view.request,
             success=None if success is None else Success.model_validate(success),
             links=mission_links(view.id),
@@ -158,7 +180,7 @@ class StudyStatus(BaseModel):
             created_at=view.created_at,
             started_at=view.started_at,
             finished_at=view.finished_at,
-            error=view.error,
+            error=client_error(view),
             request=view.request,
             links=study_links(view.id),
         )
