@@ -70,6 +70,54 @@ class BodySizeLimit:
         await send({"type": "http.response.body", "body": body})
 
 
+#: What every response tells a browser: run only this origin's scripts (none inline), load
+#: nothing from elsewhere, never inside a frame, sniff no content type, send no referrer.
+#: Inline styles stay allowed: Swagger UI, ReDoc and Plotly set them from script.
+CONTENT_SECURITY_POLICY = "; ".join(
+    [
+        "default-src 'self'",
+        "script-src 'self'",
+        "style-src 'self' 'unsafe-inline'",
+        "img-src 'self' data:",
+        "font-src 'self' data:",
+        "connect-src 'self'",
+        "worker-src 'self' blob:",
+        "object-src 'none'",
+        "base-uri 'none'",
+        "form-action 'self'",
+        "frame-ancestors 'none'",
+    ]
+)
+SECURITY_HEADERS = {
+    "Content-Security-Policy": CONTENT_SECURITY_POLICY,
+    "X-Content-Type-Options": "nosniff",
+    "X-Frame-Options": "DENY",
+    "Referrer-Policy": "no-referrer",
+}
+_RAW_SECURITY_HEADERS = [(name.lower().encode(), value.encode()) for name, value in SECURITY_HEADERS.items()]
+
+
+class SecurityHeaders:
+    """Adds :data:`SECURITY_HEADERS` to every HTTP response that does not set them itself."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+
+        async def send_with_headers(message: Message) -> None:
+            if message["type"] == "http.response.start":
+                present = {name.lower() for name, _ in message.get("headers", [])}
+                extra = [(name, value) for name, value in _RAW_SECURITY_HEADERS if name not in present]
+                message = {**message, "headers": [*message.get("headers", []), *extra]}
+            await send(message)
+
+        await self.app(scope, receive, send_with_headers)
+
+
 def _encodable(value: Any) -> Any:
     """``value`` with what JSON cannot carry as text: non-finite floats, unpaired surrogates."""
     if isinstance(value, float) and not math.isfinite(value):
@@ -92,7 +140,12 @@ async def _invalid_request(request: Request, exc: Exception) -> JSONResponse:
 
 async def _internal_error(request: Request, exc: Exception) -> JSONResponse:
     log.error("unhandled error on %s %s", request.method, request.url.path, exc_info=exc)
-    return JSONResponse({"detail": "internal server error"}, status_code=status.HTTP_500_INTERNAL_SERVER_ERROR)
+    # Starlette answers this outside every middleware, so the headers are set here too.
+    return JSONResponse(
+        {"detail": "internal server error"},
+        status_code=status.HTTP_500_INTERNAL_SERVER_ERROR,
+        headers=SECURITY_HEADERS,
+    )
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -112,6 +165,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         version=__version__,
         summary="Mission feasibility of solar-assisted UAVs: P(still flying after T minutes).",
         lifespan=lifespan,
+        # /docs and /redoc are dashboard pages that load Swagger UI and ReDoc from this server.
+        docs_url=None,
+        redoc_url=None,
     )
     app.state.settings = settings
     app.state.queue = JobQueue(engine, settings)
@@ -125,6 +181,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             allow_methods=["GET", "POST", "DELETE"],
             allow_headers=["Authorization", "Content-Type"],
         )
+    # Added last, so outermost: the headers reach the 413 and the CORS answers too.
+    app.add_middleware(SecurityHeaders)
     app.include_router(missions.router)
     app.include_router(studies.router)
     app.include_router(health.router)

@@ -2,8 +2,9 @@
 
 The pages hold no data of their own: each one loads what it shows from ``/api/v1`` in the
 browser, so a page and a scripted client always see the same thing. Assets are served from
-this package (and Plotly from the installed ``plotly`` package), never from a CDN, with a
-content hash in the URL so a browser may cache them for good.
+this package (Plotly from the installed ``plotly`` package, Swagger UI and ReDoc for ``/docs``
+and ``/redoc`` from ``fastapi-offline``), never from a CDN, with a content hash in the URL so a
+browser may cache them for good.
 """
 
 from __future__ import annotations
@@ -46,6 +47,8 @@ def assets() -> dict[str, Path]:
     """Asset name → file: the package's static files and the Plotly bundle."""
     found = {path.name: path for path in STATIC_DIR.iterdir() if path.suffix in _CONTENT_TYPES}
     found["plotly.min.js"] = Path(str(files("plotly") / "package_data" / "plotly.min.js"))
+    for name in ("swagger-ui-bundle.js", "swagger-ui.css", "redoc.standalone.js"):
+        found[name] = Path(str(files("fastapi_offline") / "static" / name))
     return found
 
 
@@ -134,6 +137,18 @@ def study_page(request: Request, study_id: str) -> HTMLResponse:
     if not _MISSION_ID.match(study_id):
         raise HTTPException(status.HTTP_404_NOT_FOUND, "no such study")
     return _page(request, "study.html", "study", study_id=study_id)
+
+
+@router.get("/docs", response_class=HTMLResponse)
+def swagger_ui_page(request: Request) -> HTMLResponse:
+    """Swagger UI on the OpenAPI document: try the API from the browser."""
+    return templates.TemplateResponse(request, "docs.html", {"openapi_url": request.app.openapi_url})
+
+
+@router.get("/redoc", response_class=HTMLResponse)
+def redoc_page(request: Request) -> HTMLResponse:
+    """ReDoc on the OpenAPI document: the API reference to read."""
+    return templates.TemplateResponse(request, "redoc.html", {"openapi_url": request.app.openapi_url})
 
 
 @router.get("/static/{name}")

@@ -442,6 +442,16 @@ export function differingPaths(requests) {
 
 // ---------------------------------------------------------------- plots
 
+/**
+ * Text for a Plotly string (a trace name, a hover template, a title) shown exactly as written.
+ * Plotly reads those strings as markup (`<a href>` becomes a live link, `<b>`, entities) and hover
+ * templates read `%{…}`; every character that could start either becomes a numeric entity, which
+ * Plotly turns back into plain text. Anything a user wrote goes through this before Plotly.
+ */
+export function plotlyText(text) {
+  return String(text).replace(/[&<>"'%]/g, (char) => `&#${char.charCodeAt(0)};`);
+}
+
 /** Plot colours read from the page's style, so the plots follow light and dark themes. */
 export function plotTheme() {
   const style = getComputedStyle(document.documentElement);

@@ -18,6 +18,7 @@ import {
   initApiKey,
   missionPath,
   pageSize,
+  plotlyText,
   plotTheme,
   shortId,
   syncRows,
@@ -47,12 +48,12 @@ function legendNames(missions, paths) {
 function plot(missions, names) {
   const theme = plotTheme();
   const traces = missions.map(({ result }, i) => ({
-    name: names[i],
+    name: plotlyText(names[i]),
     x: result.survival.t_min,
     y: result.survival.probability,
     mode: "lines",
     line: { color: SERIES_COLORS[i % SERIES_COLORS.length], dash: SERIES_DASHES[i % SERIES_DASHES.length], width: 2.5 },
-    hovertemplate: `${names[i]}<br>t = %{x:.1f} min<br>P(still flying at t) = %{y:.1%}<extra></extra>`,
+    hovertemplate: `${plotlyText(names[i])}<br>t = %{x:.1f} min<br>P(still flying at t) = %{y:.1%}<extra></extra>`,
   }));
   const required = [...new Set(missions.map(({ result }) => result.success.required_duration_min))];
   const layout = baseLayout(theme, {
