@@ -33,7 +33,8 @@ def decode_cursor(cursor: str) -> tuple[dt.datetime, str]:
     try:
         stamp, job_id = base64.urlsafe_b64decode(cursor.encode()).decode().split("|")
         created_at = dt.datetime.fromisoformat(stamp)
-        if created_at.tzinfo is None or _JOB_ID.fullmatch(job_id) is None:
+        # Exactly what encode_cursor writes: fromisoformat alone takes more (a NUL as separator).
+        if created_at.tzinfo is None or created_at.isoformat() != stamp or _JOB_ID.fullmatch(job_id) is None:
             raise ValueError("not a stamp and a job id")
         # In UTC here, so that the comparison never moves a date past year 9999 (9999-12-31T23:59-14:00).
         return created_at.astimezone(dt.UTC), job_id
