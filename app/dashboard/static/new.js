@@ -23,6 +23,28 @@ function labelOf(input) {
 
 // ---------------------------------------------------------------- reading and filling
 
+/**
+ * An integer beyond 2^53, where a JavaScript number would change it: its digits, written into the
+ * request's JSON as a number (see requestJson), since the API reads counts as JSON integers only.
+ */
+class ExactInteger {
+  constructor(digits) {
+    this.digits = digits;
+  }
+
+  toJSON() {
+    return `${EXACT_MARK}${this.digits}${EXACT_MARK}`;
+  }
+}
+
+const EXACT_MARK = "\u0000exact\u0000";
+const EXACT_MARKED = /"\\u0000exact\\u0000(-?\d+)\\u0000exact\\u0000"/g;
+
+/** The request as JSON, every ExactInteger as its digits. */
+function requestJson(request) {
+  return JSON.stringify(request).replace(EXACT_MARKED, "$1");
+}
+
 /** The JSON value of one input, or {error} when it cannot be read as its kind. */
 function readInput(input) {
   const kind = input.dataset.kind;
@@ -34,8 +56,7 @@ function readInput(input) {
     // An empty required number goes as null so the API's own message names the field.
     if (raw === "") return { value: null };
     if (kind === "integer" && /^-?\d+$/.test(raw) && !Number.isSafeInteger(Number(raw))) {
-      // Beyond 2^53 a JavaScript number would change the value; the API reads the digits exactly.
-      return { value: raw };
+      return { value: new ExactInteger(raw) };
     }
     return { value: Number(raw) };
   }
@@ -253,7 +274,7 @@ form.addEventListener("submit", async (event) => {
   submitButton.disabled = true;
   submitState.textContent = "Submitting…";
   try {
-    const { data } = await api("/api/v1/missions", { method: "POST", body: request });
+    const { data } = await api("/api/v1/missions", { method: "POST", body: requestJson(request) });
     submitState.textContent = "Accepted; opening the mission…";
     window.location.assign(`/missions/${encodeURIComponent(data.id)}`);
   } catch (error) {
