@@ -252,6 +252,37 @@ def test_server_errors_are_generic(settings: Settings) -> None:
     assert "units" not in response.text and "Traceback" not in response.text
 
 
+def test_security_headers_on_every_response(database_url: str) -> None:
+    from app.main import SECURITY_HEADERS
+
+    settings = make_settings(database_url, max_body_bytes=2048, cors_origins=["https://example.org"])
+    preflight = {"Origin": "https://example.org", "Access-Control-Request-Method": "POST"}
+    with TestClient(create_app(settings), raise_server_exceptions=False) as client:
+        responses = [
+            client.get("/healthz"),
+            client.get(MISSIONS),
+            client.get(f"{MISSIONS}/nope"),
+            client.post(MISSIONS, json={"colour": "red"}),
+            client.post(MISSIONS, content="x" * 4096, headers={"Content-Type": "application/json"}),
+            client.options(MISSIONS, headers=preflight),
+            client.get("/"),
+            client.get("/docs"),
+            client.get("/static/common.js"),
+            client.get("/openapi.json"),
+        ]
+        with client.app.state.queue.engine.begin() as conn:
+            for table in ("job_results", "unit_payloads", "units"):
+                conn.execute(text(f"DROP TABLE {table}"))
+        responses.append(client.get(MISSIONS))
+    assert [r.status_code for r in responses] == [200, 200, 404, 422, 413, 200, 200, 200, 200, 200, 500]
+    for response in responses:
+        for name, value in SECURITY_HEADERS.items():
+            assert response.headers.get(name) == value, (response.request.url, name)
+    policy = SECURITY_HEADERS["Content-Security-Policy"]
+    assert "script-src 'self';" in policy and "unsafe-inline" not in policy.split("script-src")[1].split(";")[0]
+    assert "frame-ancestors 'none'" in policy
+
+
 def test_cors_is_off_unless_origins_are_configured(database_url: str) -> None:
     preflight = {"Origin": "https://example.org", "Access-Control-Request-Method": "POST"}
     with TestClient(create_app(make_settings(database_url))) as client:
