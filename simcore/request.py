@@ -49,7 +49,7 @@ def _field_error(message: str, *fields: str) -> PydanticCustomError:
     return PydanticCustomError("value_error", message, {"fields": list(fields)} if fields else None)
 
 
-#: Control characters a text may hold (layout only).
+#: The control characters a text may hold: layout.
 _LAYOUT = frozenset("\t\n\r")
 
 
@@ -71,7 +71,7 @@ def _count(value: Any) -> Any:
     return value
 
 
-#: Free text: any printable Unicode.
+#: Free text: any Unicode but control characters (tab and line breaks aside) and unpaired surrogates.
 Text = Annotated[str, AfterValidator(_plain_text)]
 #: An integer count (strict: ``"10"`` and ``true`` are refused, ``10.0`` is 10).
 Count = Annotated[int, BeforeValidator(_count)]

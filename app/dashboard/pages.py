@@ -31,7 +31,7 @@ TEMPLATES_DIR = PACKAGE_DIR / "templates"
 STATIC_DIR = PACKAGE_DIR / "static"
 
 #: Mission ids are opaque to the dashboard, but never need more than these characters.
-_MISSION_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+_MISSION_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 
 _CONTENT_TYPES = {
     ".js": "text/javascript; charset=utf-8",
@@ -98,7 +98,7 @@ def missions_page(request: Request) -> HTMLResponse:
 @router.get("/missions/{mission_id}", response_class=HTMLResponse)
 def mission_page(request: Request, mission_id: str) -> HTMLResponse:
     """One mission: live progress, then its success probability, curves, quantiles and inputs."""
-    if not _MISSION_ID.match(mission_id):
+    if not _MISSION_ID.fullmatch(mission_id):
         raise HTTPException(status.HTTP_404_NOT_FOUND, "no such mission")
     return _page(
         request,
@@ -112,7 +112,7 @@ def mission_page(request: Request, mission_id: str) -> HTMLResponse:
 @router.get("/compare", response_class=HTMLResponse)
 def compare_page(request: Request, ids: str = Query("", max_length=4000)) -> HTMLResponse:
     """Survival curves of several missions overlaid, labelled by what differs between them."""
-    chosen = [part for part in ids.split(",") if _MISSION_ID.match(part)]
+    chosen = [part for part in ids.split(",") if _MISSION_ID.fullmatch(part)]
     return _page(request, "compare.html", "compare", mission_ids=list(dict.fromkeys(chosen)))
 
 
@@ -134,7 +134,7 @@ def studies_page(request: Request) -> HTMLResponse:
 @router.get("/studies/{study_id}", response_class=HTMLResponse)
 def study_page(request: Request, study_id: str) -> HTMLResponse:
     """One study: live progress, then its figures."""
-    if not _MISSION_ID.match(study_id):
+    if not _MISSION_ID.fullmatch(study_id):
         raise HTTPException(status.HTTP_404_NOT_FOUND, "no such study")
     return _page(request, "study.html", "study", study_id=study_id)
 

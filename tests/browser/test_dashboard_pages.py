@@ -179,7 +179,9 @@ def test_stale_fingerprint_is_not_cached_for_good(client: TestClient) -> None:
     assert response.headers["cache-control"] == "no-cache"
 
 
-@pytest.mark.parametrize("path", ["/static/nope.js", "/static/..%2Fpages.py", "/missions/not.an.id"])
+@pytest.mark.parametrize(
+    "path", ["/static/nope.js", "/static/..%2Fpages.py", "/missions/not.an.id", "/missions/abc%0A", "/studies/abc%0A"]
+)
 def test_unknown_paths_are_404(client: TestClient, path: str) -> None:
     assert client.get(path).status_code == 404
 
@@ -187,6 +189,7 @@ def test_unknown_paths_are_404(client: TestClient, path: str) -> None:
 def test_compare_page_keeps_only_mission_ids(client: TestClient) -> None:
     page = client.get("/compare?ids=abc,abc,<script>,def").text
     assert 'data-mission-ids="abc,def"' in page
+    assert 'data-mission-ids="def"' in client.get("/compare", params={"ids": "abc\n,def"}).text
 
 
 def test_runs_are_capped_at_the_servers_limit() -> None:
