@@ -2,8 +2,9 @@
 
 The pages hold no data of their own: each one loads what it shows from ``/api/v1`` in the
 browser, so a page and a scripted client always see the same thing. Assets are served from
-this package (and Plotly from the installed ``plotly`` package), never from a CDN, with a
-content hash in the URL so a browser may cache them for good.
+this package (Plotly from the installed ``plotly`` package, Swagger UI and ReDoc for ``/docs``
+and ``/redoc`` from ``fastapi-offline``), never from a CDN, with a content hash in the URL so a
+browser may cache them for good.
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ TEMPLATES_DIR = PACKAGE_DIR / "templates"
 STATIC_DIR = PACKAGE_DIR / "static"
 
 #: Mission ids are opaque to the dashboard, but never need more than these characters.
-_MISSION_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+_MISSION_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
 
 _CONTENT_TYPES = {
     ".js": "text/javascript; charset=utf-8",
@@ -46,6 +47,8 @@ def assets() -> dict[str, Path]:
     """Asset name → file: the package's static files and the Plotly bundle."""
     found = {path.name: path for path in STATIC_DIR.iterdir() if path.suffix in _CONTENT_TYPES}
     found["plotly.min.js"] = Path(str(files("plotly") / "package_data" / "plotly.min.js"))
+    for name in ("swagger-ui-bundle.js", "swagger-ui.css", "redoc.standalone.js"):
+        found[name] = Path(str(files("fastapi_offline") / "static" / name))
     return found
 
 
@@ -95,7 +98,7 @@ def missions_page(request: Request) -> HTMLResponse:
 @router.get("/missions/{mission_id}", response_class=HTMLResponse)
 def mission_page(request: Request, mission_id: str) -> HTMLResponse:
     """One mission: live progress, then its success probability, curves, quantiles and inputs."""
-    if not _MISSION_ID.match(mission_id):
+    if not _MISSION_ID.fullmatch(mission_id):
         raise HTTPException(status.HTTP_404_NOT_FOUND, "no such mission")
     return _page(
         request,
@@ -109,7 +112,7 @@ def mission_page(request: Request, mission_id: str) -> HTMLResponse:
 @router.get("/compare", response_class=HTMLResponse)
 def compare_page(request: Request, ids: str = Query("", max_length=4000)) -> HTMLResponse:
     """Survival curves of several missions overlaid, labelled by what differs between them."""
-    chosen = [part for part in ids.split(",") if _MISSION_ID.match(part)]
+    chosen = [part for part in ids.split(",") if _MISSION_ID.fullmatch(part)]
     return _page(request, "compare.html", "compare", mission_ids=list(dict.fromkeys(chosen)))
 
 
@@ -131,9 +134,21 @@ def studies_page(request: Request) -> HTMLResponse:
 @router.get("/studies/{study_id}", response_class=HTMLResponse)
 def study_page(request: Request, study_id: str) -> HTMLResponse:
     """One study: live progress, then its figures."""
-    if not _MISSION_ID.match(study_id):
+    if not _MISSION_ID.fullmatch(study_id):
         raise HTTPException(status.HTTP_404_NOT_FOUND, "no such study")
     return _page(request, "study.html", "study", study_id=study_id)
+
+
+@router.get("/docs", response_class=HTMLResponse)
+def swagger_ui_page(request: Request) -> HTMLResponse:
+    """Swagger UI on the OpenAPI document: try the API from the browser."""
+    return templates.TemplateResponse(request, "docs.html", {"openapi_url": request.app.openapi_url})
+
+
+@router.get("/redoc", response_class=HTMLResponse)
+def redoc_page(request: Request) -> HTMLResponse:
+    """ReDoc on the OpenAPI document: the API reference to read."""
+    return templates.TemplateResponse(request, "redoc.html", {"openapi_url": request.app.openapi_url})
 
 
 @router.get("/static/{name}")
