@@ -11,7 +11,7 @@ from typing import Any
 
 from app.queue import JobQueue, Submission
 from app.settings import Settings
-from simcore.jobs import JobKind
+from simcore.jobs import JobKind, UnitLimits
 from simcore.mission import RequestError
 from simcore.request import MissionRequest
 
@@ -28,7 +28,10 @@ class Refused(ValueError):
 
 
 def admit(kind: JobKind[Any], request: Any, settings: Settings) -> None:
-    """Raise :class:`Refused` unless the server accepts ``request``: within its run cap, and computable."""
+    """Raise :class:`Refused` unless the server accepts ``request``: within its run caps, and computable.
+
+    A study's units together may hold at most ``max_study_runs`` runs.
+    """
     for loc, runs in kind.run_counts(request).items():
         if runs > settings.max_runs_per_request:
             raise Refused(
@@ -41,6 +44,16 @@ def admit(kind: JobKind[Any], request: Any, settings: Settings) -> None:
         kind.check(request)
     except RequestError as err:
         raise Refused(err.loc, err.message) from err
+    if kind.family == "study":
+        runs = sum(unit.runs for unit in kind.units(request, UnitLimits(shard_runs=settings.shard_runs)))
+        if runs > settings.max_study_runs:
+            raise Refused(
+                ("kind",),
+                f"this study needs {runs} runs, more than SORTIE_MAX_STUDY_RUNS = {settings.max_study_runs} "
+                "on this server",
+                kind="less_than_equal",
+                value=runs,
+            )
 
 
 def submit_default_if_empty(queue: JobQueue) -> Submission | None:

@@ -1,4 +1,4 @@
-"""Storage schema: jobs of any kind, their units, the units' payloads, results and worker heartbeats.
+"""Storage schema: jobs of any kind, their owners and units, the units' payloads, results and worker heartbeats.
 
 A job's ``kind`` names what it computes (a :class:`simcore.jobs.JobKind` of the registry:
 ``mission``, ``best-start``, ``year-scan``, ``group``…); the schema knows nothing of the kinds, so
@@ -49,6 +49,9 @@ class Status(enum.StrEnum):
     FAILED = "failed"
     CANCELLED = "cancelled"
 
+
+#: The owner of jobs submitted where no API keys are configured (and of jobs older than owners).
+ANONYMOUS = "anonymous"
 
 LIVE = (Status.QUEUED, Status.RUNNING)
 TERMINAL = (Status.SUCCEEDED, Status.FAILED, Status.CANCELLED)
@@ -151,7 +154,8 @@ class Unit(Base):
 
     ``runs`` is its size (progress counts ``runs_done`` of it); ``result`` holds its output's JSON,
     written in the transaction that marks it succeeded (with its payload, if any). ``kind``
-    repeats the job's, so a claim can pick the kinds a worker computes without a join.
+    repeats the job's, so a claim can pick the kinds a worker computes without a join, and
+    ``owner`` is the job's first owner, for whom the claim's fair order counts the unit.
     """
 
     __tablename__ = "units"
@@ -159,6 +163,7 @@ class Unit(Base):
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
     job_id: Mapped[str] = mapped_column(ForeignKey("jobs.id", ondelete="CASCADE"))
     kind: Mapped[str] = mapped_column(String(32))
+    owner: Mapped[str] = mapped_column(String(64), server_default=ANONYMOUS)
     number: Mapped[int] = mapped_column(Integer)
     spec: Mapped[dict[str, Any]] = mapped_column(JSON)
     runs: Mapped[int] = mapped_column(Integer)
@@ -195,6 +200,25 @@ class Unit(Base):
     )
 
 
+class JobOwner(Base):
+    """A client waiting for a job: who (a key's id, never the key), under which label, since when.
+
+    Identical requests share one job, so a job may have several owners; each sees the label it
+    gave. An owner that cancels is ``withdrawn`` (it sees its job cancelled); the job itself stops
+    when no owner waits for it any more, and a finished job goes when its last owner deletes it.
+    """
+
+    __tablename__ = "job_owners"
+
+    job_id: Mapped[str] = mapped_column(ForeignKey("jobs.id", ondelete="CASCADE"), primary_key=True)
+    owner: Mapped[str] = mapped_column(String(64), primary_key=True)
+    label: Mapped[str | None] = mapped_column(String(500))
+    created_at: Mapped[dt.datetime]
+    withdrawn_at: Mapped[dt.datetime | None]
+
+    __table_args__ = (Index("ix_job_owners_owner", "owner", "job_id"),)
+
+
 class UnitPayload(Base):
     """The bulk output of one finished unit (a kind's encoding, e.g. per-run samples), stored as given."""
 
@@ -229,6 +253,7 @@ class Worker(Base):
 
 
 jobs = Job.__table__
+job_owners = JobOwner.__table__
 units = Unit.__table__
 unit_payloads = UnitPayload.__table__
 job_results = JobResult.__table__

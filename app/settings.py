@@ -33,7 +33,16 @@ class Settings(BaseSettings):
     api_keys: Annotated[list[str], NoDecode] = Field(
         default_factory=list,
         repr=False,
-        description="comma-separated; when set, POST and DELETE need 'Authorization: Bearer KEY'",
+        description="comma-separated; when set, every API request needs 'Authorization: Bearer KEY' "
+        "(reads too, unless SORTIE_PUBLIC_READS) and a key sees and cancels only its own jobs",
+    )
+    admin_keys: Annotated[list[str], NoDecode] = Field(
+        default_factory=list,
+        repr=False,
+        description="comma-separated keys that see and cancel every job (they are valid API keys too)",
+    )
+    public_reads: bool = Field(
+        False, description="with API keys set, let requests without a key read every job (a public dashboard)"
     )
     workers: int = Field(2, ge=0, le=64, description="worker processes embedded in `sortie serve`")
     shard_runs: int = Field(2000, ge=1, le=1_000_000, description="Monte Carlo runs per shard (one unit of work)")
@@ -57,8 +66,29 @@ class Settings(BaseSettings):
     shutdown_grace_s: float = Field(5.0, ge=0.0, le=600.0, description="time a stopping worker may finish its shard")
     worker_stale_s: float = Field(30.0, gt=0.0, le=3600.0, description="/readyz wants a worker heartbeat this recent")
     max_runs_per_request: int = Field(200_000, ge=1, le=1_000_000, description="cap on monte_carlo.runs")
+    max_queued_runs_per_client: int = Field(
+        2_000_000, ge=1, description="a client's runs queued or running at once; more get 429 with Retry-After"
+    )
+    max_queued_runs: int = Field(
+        20_000_000, ge=1, description="runs queued or running in the whole queue; more get 503 with Retry-After"
+    )
+    max_live_studies_per_client: int = Field(
+        4, ge=1, description="a client's studies queued or running at once; more get 429 with Retry-After"
+    )
+    max_study_runs: int = Field(
+        2_000_000, ge=1, description="the runs of all a study's units together; a larger study gets 422"
+    )
     max_body_bytes: int = Field(1_048_576, ge=1024, le=64 * 1_048_576, description="larger request bodies get 413")
     sqlite_busy_timeout_s: float = Field(30.0, gt=0.0, le=600.0, description="wait for the SQLite write lock")
+    db_statement_timeout_s: float = Field(
+        10.0, gt=0.0, le=3600.0, description="PostgreSQL: a statement running longer is cancelled (the API answers 503)"
+    )
+    db_lock_timeout_s: float = Field(
+        3.0, gt=0.0, le=3600.0, description="PostgreSQL: a statement waiting longer for a lock fails (the API: 503)"
+    )
+    retention_days: float | None = Field(
+        None, gt=0.0, description="jobs finished longer ago are deleted by the workers (hourly); unset: kept forever"
+    )
     migrate_on_start: bool = Field(True, description="apply database migrations when a server or worker starts")
     log_format: Literal["text", "json"] = Field("text", description="log lines as readable text or as JSON lines")
     log_level: Literal["DEBUG", "INFO", "WARNING", "ERROR"] = Field("INFO", description="least severe level logged")
@@ -66,7 +96,7 @@ class Settings(BaseSettings):
         default_factory=list, description="comma-separated origins allowed by CORS; empty = CORS off"
     )
 
-    _split_api_keys = field_validator("api_keys", "cors_origins", mode="before")(_split_list)
+    _split_api_keys = field_validator("api_keys", "admin_keys", "cors_origins", mode="before")(_split_list)
 
     @field_validator("database_url")
     @classmethod
@@ -106,7 +136,7 @@ def load_settings(**overrides: Any) -> Settings:
             field = ".".join(str(part) for part in error["loc"])
             message = error["msg"].removeprefix("Value error, ")
             if field:
-                secret = field == "api_keys"
+                secret = field in ("api_keys", "admin_keys")
                 given = "" if secret or "input" not in error else f" (got {error['input']!r})"
                 message = f"{ENV_PREFIX}{field.upper()}: {message}{given}"
             lines.append(message)

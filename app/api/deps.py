@@ -1,21 +1,48 @@
-"""Request dependencies: the settings, the queue, and the API-key check for writes.
+"""Request dependencies: the settings, the queue, and who is calling (API keys, owners, administrators).
 
 They are coroutines although they never wait: FastAPI runs a plain function dependency in its
 thread pool, and a thread hand-off per dependency costs more than the dependency itself.
+
+Without API keys configured every caller is the anonymous owner and sees every job (``serve``
+listens on loopback only unless told otherwise). With keys, a request needs one — reads too,
+unless ``SORTIE_PUBLIC_READS`` opens them to callers without a key — and a key sees and cancels
+only the jobs it submitted (others' are 404); an administrator key (``SORTIE_ADMIN_KEYS``) sees
+and cancels all of them. A job records its owners by the key's id, never the key.
 """
 
 from __future__ import annotations
 
+import hashlib
 import hmac
+from dataclasses import dataclass
 from typing import Annotated
 
 from fastapi import Depends, HTTPException, Request, status
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
+from app.models import ANONYMOUS
 from app.queue import JobQueue
 from app.settings import Settings
 
 _bearer = HTTPBearer(auto_error=False, description="one of SORTIE_API_KEYS (only when keys are configured)")
+
+
+def key_id(key: str) -> str:
+    """The owner a key stands for: the first 12 hex digits of its SHA-256 (the key itself is never stored)."""
+    return hashlib.sha256(key.encode()).hexdigest()[:12]
+
+
+@dataclass(frozen=True)
+class Caller:
+    """Who is calling: the owner its submissions record, and whose jobs it may see and cancel.
+
+    ``scope`` is the owner whose jobs it sees (``None``: every job); ``can_write`` is false for a
+    caller without a key on a server with public reads.
+    """
+
+    owner: str
+    scope: str | None
+    can_write: bool = True
 
 
 async def get_settings(request: Request) -> Settings:
@@ -26,26 +53,48 @@ async def get_queue(request: Request) -> JobQueue:
     return request.app.state.queue
 
 
-async def require_api_key(
-    settings: Annotated[Settings, Depends(get_settings)],
-    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
-) -> None:
-    """With SORTIE_API_KEYS set, the request must carry ``Authorization: Bearer <one of them>``."""
-    if not settings.api_keys:
-        return
-    offered = credentials.credentials.encode() if credentials is not None else b""
+def _matches(offered: bytes, keys: list[str]) -> bool:
     # Compare against every key so the time taken does not reveal which key (or prefix) matched.
     matched = False
-    for key in settings.api_keys:
+    for key in keys:
         matched |= hmac.compare_digest(offered, key.encode())
-    if credentials is None or not matched:
-        raise HTTPException(
-            status_code=status.HTTP_401_UNAUTHORIZED,
-            detail="a valid API key is required: Authorization: Bearer <key>",
-            headers={"WWW-Authenticate": "Bearer"},
-        )
+    return matched
+
+
+def _unauthorized() -> HTTPException:
+    return HTTPException(
+        status_code=status.HTTP_401_UNAUTHORIZED,
+        detail="a valid API key is required: Authorization: Bearer <key>",
+        headers={"WWW-Authenticate": "Bearer"},
+    )
+
+
+async def get_caller(
+    settings: Annotated[Settings, Depends(get_settings)],
+    credentials: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
+) -> Caller:
+    """The caller of a read: with keys configured, a valid key (or none, where reads are public)."""
+    if not settings.api_keys and not settings.admin_keys:
+        return Caller(owner=ANONYMOUS, scope=None)
+    if credentials is not None:
+        offered = credentials.credentials.encode()
+        admin = _matches(offered, settings.admin_keys)
+        if admin or _matches(offered, settings.api_keys):
+            owner = key_id(credentials.credentials)
+            return Caller(owner=owner, scope=None if admin else owner)
+    if settings.public_reads:
+        return Caller(owner=ANONYMOUS, scope=None, can_write=False)
+    raise _unauthorized()
+
+
+async def get_writer(caller: Annotated[Caller, Depends(get_caller)]) -> Caller:
+    """The caller of a write: with keys configured, always a valid key."""
+    if not caller.can_write:
+        raise _unauthorized()
+    return caller
 
 
 QueueDep = Annotated[JobQueue, Depends(get_queue)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
-WriteAccess = Depends(require_api_key)
+ReaderDep = Annotated[Caller, Depends(get_caller)]
+WriterDep = Annotated[Caller, Depends(get_writer)]

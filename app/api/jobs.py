@@ -1,4 +1,8 @@
-"""What the mission and study routes share: admitting and submitting, finding a job of their family, cancel, pages."""
+"""What the mission and study routes share: admitting and submitting, finding a job of their family, cancel, pages.
+
+Every read and write names the caller (:class:`app.api.deps.Caller`): a job it may not see is a
+404, exactly as a job that does not exist.
+"""
 
 from __future__ import annotations
 
@@ -10,8 +14,9 @@ from fastapi import HTTPException, Response, status
 from fastapi.exceptions import RequestValidationError
 
 from app.admission import Refused, admit
+from app.api.deps import Caller
 from app.models import Status
-from app.queue import InvalidCursor, JobNotFound, JobQueue, JobView
+from app.queue import InvalidCursor, JobNotFound, JobQueue, JobView, QueueFull
 from app.settings import Settings
 from simcore.jobs import Family
 
@@ -34,13 +39,22 @@ def invalid(loc: tuple[Any, ...], message: str, value: Any, kind: str = "value_e
     return RequestValidationError([{"type": kind, "loc": ("body", *loc), "msg": message, "input": value}])
 
 
-def submit(queue: JobQueue, settings: Settings, kind_name: str, request: Any, response: Response) -> JobView:
-    """Admit and queue a request (202), or answer it with an identical job (200 when already succeeded)."""
+def submit(
+    queue: JobQueue, settings: Settings, caller: Caller, kind_name: str, request: Any, response: Response
+) -> JobView:
+    """Admit and queue a request (202), or answer it with an identical job (200 when already succeeded).
+
+    Over one of the client's limits: 429; the queue as a whole full: 503; both with ``Retry-After``.
+    """
     try:
         admit(queue.kinds[kind_name], request, settings)
     except Refused as err:
         raise invalid(err.loc, err.message, err.value, kind=err.kind) from err
-    view = queue.submit(kind_name, request).job
+    try:
+        view = queue.submit(kind_name, request, owner=caller.owner).job
+    except QueueFull as err:
+        code = status.HTTP_429_TOO_MANY_REQUESTS if err.client else status.HTTP_503_SERVICE_UNAVAILABLE
+        raise HTTPException(code, err.message, headers={"Retry-After": str(err.retry_after_s)}) from err
     if view.status is Status.SUCCEEDED:
         response.status_code = status.HTTP_200_OK
     return view
@@ -53,9 +67,9 @@ def found(job: JobType, queue: JobQueue, view: JobView | None, job_id: str) -> J
     return view
 
 
-def succeeded(job: JobType, queue: JobQueue, job_id: str) -> JobView:
+def succeeded(job: JobType, queue: JobQueue, caller: Caller, job_id: str) -> JobView:
     """The view of a succeeded job; 409 saying why otherwise."""
-    view = found(job, queue, queue.get(job_id), job_id)
+    view = found(job, queue, queue.get(job_id, owner=caller.scope), job_id)
     if view.status is Status.SUCCEEDED:
         return view
     if view.status is Status.FAILED:
@@ -68,20 +82,20 @@ def succeeded(job: JobType, queue: JobQueue, job_id: str) -> JobView:
     )
 
 
-def cancel(job: JobType, queue: JobQueue, job_id: str) -> JobView:
-    """Cancel a queued or running job; 409 when it already succeeded or failed."""
-    found(job, queue, queue.get(job_id), job_id)
+def cancel(job: JobType, queue: JobQueue, caller: Caller, job_id: str) -> JobView:
+    """Cancel a queued or running job for the caller, or delete a finished one; the job as the caller saw it.
+
+    A job shared with other clients goes on for them: only the caller's interest is withdrawn.
+    """
+    found(job, queue, queue.get(job_id, owner=caller.scope), job_id)
     try:
-        view = queue.cancel(job_id)
+        return queue.withdraw(job_id, caller.scope).job
     except JobNotFound:
         raise HTTPException(status.HTTP_404_NOT_FOUND, f"no {job.noun} {job_id!r}") from None
-    if view.status in (Status.SUCCEEDED, Status.FAILED):
-        raise HTTPException(status.HTTP_409_CONFLICT, f"the {job.noun} already {view.status.value}")
-    return view
 
 
 def page(
-    job: JobType, queue: JobQueue, status_filter: str | None, limit: int, cursor: str | None
+    job: JobType, queue: JobQueue, caller: Caller, status_filter: str | None, limit: int, cursor: str | None
 ) -> tuple[Sequence[JobView], str | None]:
     """Jobs of this family newest first, and the next page's cursor; a bad cursor is a 422 on ``cursor``."""
     try:
@@ -90,6 +104,7 @@ def page(
             Status(status_filter) if status_filter else None,
             limit=limit,
             cursor=cursor,
+            owner=caller.scope,
         )
     except InvalidCursor as err:
         raise RequestValidationError(

@@ -10,11 +10,11 @@ kind touches no code here.
 
 from __future__ import annotations
 
-from app.queue.base import Clock, Completion, JobNotFound, JobView, Submission, UnitLease, utc_now
+from app.queue.base import Clock, Completion, JobNotFound, JobView, QueueFull, Submission, UnitLease, utc_now
 from app.queue.claims import Claims
 from app.queue.leases import Leases
 from app.queue.reads import InvalidCursor, Reads, decode_cursor, encode_cursor
-from app.queue.submission import Submissions
+from app.queue.submission import Removal, Submissions
 
 
 class JobQueue(Submissions, Claims, Leases, Reads):
@@ -28,6 +28,8 @@ __all__ = [
     "JobNotFound",
     "JobQueue",
     "JobView",
+    "QueueFull",
+    "Removal",
     "Submission",
     "UnitLease",
     "decode_cursor",

@@ -81,6 +81,21 @@ class JobNotFound(LookupError):
     pass
 
 
+class QueueFull(Exception):
+    """A submission over one of the server's admission limits; ``setting`` names it.
+
+    ``client`` is true when the limit is the client's own (HTTP 429), false when the queue as a
+    whole is full (HTTP 503); either way the client may try again after ``retry_after_s``.
+    """
+
+    def __init__(self, setting: str, message: str, *, client: bool, retry_after_s: int) -> None:
+        super().__init__(message)
+        self.setting = setting
+        self.message = message
+        self.client = client
+        self.retry_after_s = retry_after_s
+
+
 NO_LEASE: dict[str, Any] = {"lease_owner": None, "lease_token": None, "lease_expires_at": None}
 
 

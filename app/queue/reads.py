@@ -1,4 +1,9 @@
-"""Reading the queue: a job's view (one statement), pages of jobs, results and unit outputs, liveness."""
+"""Reading the queue: a job's view (one statement), pages of jobs, results and unit outputs, liveness.
+
+Reads take an ``owner``: ``None`` sees every job as it is (an administrator, or a server without
+API keys); an owner sees only the jobs it submitted, each with the label it gave, and a job it
+withdrew from as cancelled (at the time it withdrew), whatever the job's other owners do.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +13,9 @@ import datetime as dt
 from collections.abc import Sequence
 from typing import Any
 
-from sqlalchemy import Row, and_, bindparam, case, func, or_, select, text, true
+from sqlalchemy import Connection, Row, and_, bindparam, case, func, literal, or_, select, text, true
 
-from app.models import Status, job_results, jobs, unit_payloads, units, workers
+from app.models import Status, job_owners, job_results, jobs, unit_payloads, units, workers
 from app.queue.base import JobView, QueueBase
 from simcore.jobs import UnitOutput
 
@@ -49,6 +54,25 @@ _VIEW_COLUMNS = (
     jobs.c.summary,
 )
 
+# The job as one owner sees it: its own label, and cancelled from the moment it withdrew.
+_mine = and_(job_owners.c.job_id == jobs.c.id, job_owners.c.owner == bindparam("owner"))
+_waiting = job_owners.c.withdrawn_at.is_(None)
+_owned_status = case((_waiting, jobs.c.status), else_=literal(Status.CANCELLED.value))
+_OWNED_COLUMNS = (
+    jobs.c.id,
+    jobs.c.kind,
+    _owned_status.label("status"),
+    job_owners.c.label,
+    jobs.c.request_hash,
+    jobs.c.runs_total,
+    jobs.c.created_at,
+    jobs.c.started_at,
+    case((_waiting, jobs.c.finished_at), else_=job_owners.c.withdrawn_at).label("finished_at"),
+    case((_waiting, jobs.c.error)).label("error"),
+    jobs.c.request,
+    case((_waiting, jobs.c.summary)).label("summary"),
+)
+
 # Built once: on SQLite, building a select (and its cache key) costs more than running it.
 _runs_done = func.coalesce(func.sum(units.c.runs_done), 0)
 _units_done = func.coalesce(func.sum(case((units.c.status == Status.SUCCEEDED, 1), else_=0)), 0)
@@ -57,9 +81,13 @@ _progress = (  # one pass over one job's units; an aggregate without GROUP BY gi
     .where(units.c.job_id == bindparam("job_id"))
     .subquery("progress")
 )
+_PROGRESS = (_progress.c.runs_done, _progress.c.units_total, _progress.c.units_done)
 _ONE_JOB = (
-    select(*_VIEW_COLUMNS, _progress.c.runs_done, _progress.c.units_total, _progress.c.units_done)
-    .select_from(jobs.join(_progress, true()))
+    select(*_VIEW_COLUMNS, *_PROGRESS).select_from(jobs.join(_progress, true())).where(jobs.c.id == bindparam("job_id"))
+)
+_ONE_OWNED_JOB = (
+    select(*_OWNED_COLUMNS, *_PROGRESS)
+    .select_from(jobs.join(job_owners, _mine).join(_progress, true()))
     .where(jobs.c.id == bindparam("job_id"))
 )
 
@@ -68,29 +96,39 @@ def _per_job(aggregate: Any) -> Any:
     return select(aggregate).where(units.c.job_id == jobs.c.id).scalar_subquery()
 
 
-_JOBS = select(
-    *_VIEW_COLUMNS,
+_PER_JOB = (
     _per_job(_runs_done).label("runs_done"),
     _per_job(func.count()).label("units_total"),
     _per_job(_units_done).label("units_done"),
 )
+_JOBS = select(*_VIEW_COLUMNS, *_PER_JOB)
+_OWNED_JOBS = select(*_OWNED_COLUMNS, *_PER_JOB).select_from(jobs.join(job_owners, _mine))
 
 
-def _view(row: Row[Any]) -> JobView:
+def _view(row: Row[Any], owned: bool = False) -> JobView:
     values = row._asdict()
     values["status"] = Status(values["status"])
     for name in ("runs_done", "units_total", "units_done"):
         values[name] = int(values[name])
+    if owned and "label" in values["request"]:  # the request as this owner gave it
+        values["request"] = {**values["request"], "label": values["label"]}
     return JobView(**values)
 
 
 class Reads(QueueBase):
     """The read side of the queue."""
 
-    def get(self, job_id: str) -> JobView | None:
+    def get(self, job_id: str, owner: str | None = None) -> JobView | None:
+        """The job as ``owner`` sees it (``None``: as it is); ``None`` when there is none, or not the owner's."""
         with self.engine.connect() as conn:
+            return self._view_in(conn, job_id, owner)
+
+    def _view_in(self, conn: Connection, job_id: str, owner: str | None) -> JobView | None:
+        if owner is None:
             row = conn.execute(_ONE_JOB, {"job_id": job_id}).first()
-        return None if row is None else _view(row)
+        else:
+            row = conn.execute(_ONE_OWNED_JOB, {"job_id": job_id, "owner": owner}).first()
+        return None if row is None else _view(row, owned=owner is not None)
 
     def list_jobs(
         self,
@@ -98,23 +136,28 @@ class Reads(QueueBase):
         status: Status | None = None,
         limit: int = 50,
         cursor: str | None = None,
+        owner: str | None = None,
     ) -> tuple[list[JobView], str | None]:
-        """Jobs of ``kinds`` newest first; the second value is the cursor of the next page (``None``: last page)."""
+        """Jobs of ``kinds`` newest first (of ``owner``'s only, unless ``None``), and the next page's cursor.
+
+        The cursor is ``None`` on the last page.
+        """
+        base, status_of = (_JOBS, jobs.c.status) if owner is None else (_OWNED_JOBS, _owned_status)
         query = (
-            _JOBS.where(jobs.c.kind.in_(list(kinds)))
+            base.where(jobs.c.kind.in_(list(kinds)))
             .order_by(jobs.c.created_at.desc(), jobs.c.id.desc())
             .limit(limit + 1)
         )
         if status is not None:
-            query = query.where(jobs.c.status == status)
+            query = query.where(status_of == status)
         if cursor is not None:
             created_at, job_id = decode_cursor(cursor)
             query = query.where(
                 or_(jobs.c.created_at < created_at, and_(jobs.c.created_at == created_at, jobs.c.id < job_id))
             )
         with self.engine.connect() as conn:
-            rows = conn.execute(query).all()
-        views = [_view(row) for row in rows[:limit]]
+            rows = conn.execute(query, {} if owner is None else {"owner": owner}).all()
+        views = [_view(row, owned=owner is not None) for row in rows[:limit]]
         next_cursor = encode_cursor(views[-1].created_at, views[-1].id) if len(rows) > limit else None
         return views, next_cursor
 

@@ -178,6 +178,9 @@ def service_env(settings: Settings) -> dict[str, str]:
     """Environment that hands ``settings`` to a ``sortie`` subprocess."""
     env = dict(os.environ)
     for name, value in settings.model_dump().items():
+        if value is None:  # unset (the default): the variable stays unset
+            env.pop(f"SORTIE_{name.upper()}", None)
+            continue
         env[f"SORTIE_{name.upper()}"] = ",".join(value) if isinstance(value, list) else str(value)
     return env
 

@@ -116,19 +116,28 @@ def test_unknown_mission_is_404(client: TestClient) -> None:
     assert client.delete(f"{MISSIONS}/nope").status_code == 404
 
 
-def test_cancel(client: TestClient, settings: Settings) -> None:
+def test_cancel_then_delete(client: TestClient, settings: Settings) -> None:
     mission_id = client.post(MISSIONS, json=body()).json()["id"]
     cancelled = client.delete(f"{MISSIONS}/{mission_id}")
     assert cancelled.status_code == 200
     assert cancelled.json()["status"] == "cancelled"
-    assert client.delete(f"{MISSIONS}/{mission_id}").status_code == 200
     assert drain(settings) == 0
     result = client.get(f"{MISSIONS}/{mission_id}/result")
     assert (result.status_code, result.json()["detail"]) == (409, "the mission was cancelled")
+    # A finished job (cancelled, failed or succeeded) is deleted by the next DELETE.
+    deleted = client.delete(f"{MISSIONS}/{mission_id}")
+    assert (deleted.status_code, deleted.json()["status"]) == (200, "cancelled")
+    assert client.get(f"{MISSIONS}/{mission_id}").status_code == 404
 
     finished = client.post(MISSIONS, json=body(runs=2)).json()["id"]
     drain(settings)
-    assert client.delete(f"{MISSIONS}/{finished}").status_code == 409
+    deleted = client.delete(f"{MISSIONS}/{finished}")
+    assert (deleted.status_code, deleted.json()["status"]) == (200, "succeeded")
+    for path in ("", "/result", "/samples.csv"):
+        assert client.get(f"{MISSIONS}/{finished}{path}").status_code == 404
+    with client.app.state.queue.engine.connect() as conn:  # units, payloads, result and owners went too
+        for name in ("jobs", "units", "unit_payloads", "job_results", "job_owners"):
+            assert conn.execute(text(f"SELECT count(*) FROM {name}")).scalar() == 0, name
 
 
 def test_list_is_newest_first_filtered_and_paginated(client: TestClient, settings: Settings) -> None:
@@ -262,27 +271,100 @@ def test_cors_is_off_unless_origins_are_configured(database_url: str) -> None:
         assert response.headers["access-control-allow-origin"] == "https://example.org"
 
 
+ONE, TWO, ADMIN = ({"Authorization": f"Bearer {key}"} for key in ("k-one", "k-two", "k-admin"))
+
+
 class TestApiKeys:
     @pytest.fixture
     def client(self, database_url: str):
-        settings = make_settings(database_url, api_keys=["k-one", "k-two"])
+        settings = make_settings(database_url, api_keys=["k-one", "k-two"], admin_keys=["k-admin"])
         with TestClient(create_app(settings)) as client:
             yield client
 
     @pytest.mark.parametrize("headers", [{}, {"Authorization": "Bearer wrong"}, {"Authorization": "Basic k-one"}])
-    def test_writes_without_a_valid_key_are_401(self, client: TestClient, headers: dict) -> None:
-        response = client.post(MISSIONS, json=body(), headers=headers)
-        assert response.status_code == 401
-        assert response.headers["www-authenticate"] == "Bearer"
-        assert client.delete(f"{MISSIONS}/any", headers=headers).status_code == 401
-        assert client.get(MISSIONS).json()["items"] == []  # nothing was queued
+    def test_requests_without_a_valid_key_are_401(self, client: TestClient, headers: dict) -> None:
+        mission_id = client.post(MISSIONS, json=body(), headers=ONE).json()["id"]
+        for method, path in [
+            ("POST", MISSIONS),
+            ("DELETE", f"{MISSIONS}/{mission_id}"),
+            ("GET", MISSIONS),
+            ("GET", f"{MISSIONS}/{mission_id}"),
+            ("GET", f"{MISSIONS}/{mission_id}/result"),
+            ("GET", f"{MISSIONS}/{mission_id}/samples.csv"),
+            ("GET", "/api/v1/studies"),
+        ]:
+            response = client.request(method, path, json=body(seed=2) if method == "POST" else None, headers=headers)
+            assert response.status_code == 401, (method, path)
+            assert response.headers["www-authenticate"] == "Bearer"
+        assert [item["id"] for item in client.get(MISSIONS, headers=ONE).json()["items"]] == [mission_id]
 
-    def test_any_configured_key_may_write_and_reads_need_none(self, client: TestClient) -> None:
-        created = client.post(MISSIONS, json=body(), headers={"Authorization": "Bearer k-two"})
-        assert created.status_code == 202
-        assert client.get(created.headers["location"]).status_code == 200
-        deleted = client.delete(created.headers["location"], headers={"Authorization": "Bearer k-one"})
-        assert deleted.status_code == 200
+    def test_a_client_sees_and_cancels_only_its_own_jobs(self, client: TestClient, settings: Settings) -> None:
+        mine = client.post(MISSIONS, json=body(runs=2), headers=ONE).json()["id"]
+        for method, path in [
+            ("GET", f"{MISSIONS}/{mine}"),
+            ("GET", f"{MISSIONS}/{mine}/result"),
+            ("DELETE", f"{MISSIONS}/{mine}"),
+        ]:
+            response = client.request(method, path, headers=TWO)
+            assert (response.status_code, response.json()["detail"]) == (404, f"no mission '{mine}'")
+        assert client.get(MISSIONS, headers=TWO).json()["items"] == []
+        assert client.get(f"{MISSIONS}/{mine}", headers=ONE).json()["status"] == "queued"
+        # An administrator sees every job and cancels it for everyone.
+        assert [item["id"] for item in client.get(MISSIONS, headers=ADMIN).json()["items"]] == [mine]
+        assert client.delete(f"{MISSIONS}/{mine}", headers=ADMIN).json()["status"] == "cancelled"
+        assert client.get(f"{MISSIONS}/{mine}", headers=ONE).json()["status"] == "cancelled"
+
+    def test_a_cancel_withdraws_only_the_callers_interest(self, client: TestClient, settings: Settings) -> None:
+        first = client.post(MISSIONS, json=body(runs=5, label="one's"), headers=ONE).json()["id"]
+        second = client.post(MISSIONS, json=body(runs=5, label="two's"), headers=TWO).json()["id"]
+        assert second == first  # identical requests share one job
+        for headers, label in ((ONE, "one's"), (TWO, "two's")):
+            seen = client.get(f"{MISSIONS}/{first}", headers=headers).json()
+            assert (seen["label"], seen["request"]["label"]) == (label, label)
+            (listed,) = client.get(MISSIONS, headers=headers).json()["items"]
+            assert listed["label"] == label
+
+        withdrawn = client.delete(f"{MISSIONS}/{first}", headers=ONE)
+        assert (withdrawn.status_code, withdrawn.json()["status"]) == (200, "cancelled")
+        assert client.get(f"{MISSIONS}/{first}", headers=TWO).json()["status"] == "queued"
+        assert drain(settings) == 2  # the job went on for the other owner
+        assert client.get(f"{MISSIONS}/{first}", headers=TWO).json()["status"] == "succeeded"
+        assert client.get(f"{MISSIONS}/{first}/result", headers=TWO).status_code == 200
+        assert client.get(f"{MISSIONS}/{first}", headers=ONE).json()["status"] == "cancelled"
+        assert client.get(f"{MISSIONS}/{first}/result", headers=ONE).status_code == 409
+
+        # Deleting: each owner removes its own interest; the job goes with the last one.
+        assert client.delete(f"{MISSIONS}/{first}", headers=TWO).status_code == 200
+        assert client.get(f"{MISSIONS}/{first}", headers=TWO).status_code == 404
+        assert client.get(f"{MISSIONS}/{first}", headers=ADMIN).json()["status"] == "succeeded"
+        assert client.delete(f"{MISSIONS}/{first}", headers=ONE).status_code == 200
+        assert client.get(f"{MISSIONS}/{first}", headers=ADMIN).status_code == 404
+
+    def test_a_second_submission_after_a_cancel_waits_again(self, client: TestClient, settings: Settings) -> None:
+        job = client.post(MISSIONS, json=body(runs=5), headers=ONE).json()["id"]
+        client.post(MISSIONS, json=body(runs=5), headers=TWO)
+        client.delete(f"{MISSIONS}/{job}", headers=ONE)
+        again = client.post(MISSIONS, json=body(runs=5, label="again"), headers=ONE).json()
+        assert (again["id"], again["status"]) == (job, "queued")
+        seen = client.get(f"{MISSIONS}/{job}", headers=ONE).json()
+        assert (seen["status"], seen["label"]) == ("queued", "again")
+
+    def test_public_reads_open_reads_only(self, database_url: str) -> None:
+        settings = make_settings(database_url, api_keys=["k-one"], public_reads=True)
+        with TestClient(create_app(settings)) as client:
+            mission_id = client.post(MISSIONS, json=body(), headers=ONE).json()["id"]
+            assert [item["id"] for item in client.get(MISSIONS).json()["items"]] == [mission_id]
+            assert client.get(f"{MISSIONS}/{mission_id}").status_code == 200
+            assert client.post(MISSIONS, json=body(seed=2)).status_code == 401
+            assert client.delete(f"{MISSIONS}/{mission_id}").status_code == 401
+
+    def test_owners_are_key_ids_never_keys(self, client: TestClient) -> None:
+        from app.api.deps import key_id
+
+        client.post(MISSIONS, json=body(), headers=ONE)
+        with client.app.state.queue.engine.connect() as conn:
+            owners = conn.execute(text("SELECT owner FROM job_owners")).scalars().all()
+        assert owners == [key_id("k-one")] and len(owners[0]) == 12 and "k-one" not in owners[0]
 
 
 def test_oversize_body_is_413(database_url: str) -> None:

@@ -165,3 +165,37 @@ def test_sqlite_migration_that_would_leave_dangling_rows_is_rolled_back(tmp_path
     with engine.connect() as conn:
         assert conn.execute(text("PRAGMA foreign_keys")).scalar() == 1
     engine.dispose()
+
+
+def test_0005_gives_every_job_the_anonymous_owner_and_reverts(engine: Engine, settings: Settings) -> None:
+    queue = JobQueue(engine, settings)
+    finished = queue.submit("mission", small_request(runs=6, label="done")).job.id
+    drain(settings)
+    queued = queue.submit("mission", small_request(runs=6, seed=2, label="waiting"), owner="0123456789ab").job.id
+    before = {job_id: queue.get(job_id) for job_id in (finished, queued)}
+    counts = _counts(engine, *_NEW)
+
+    downgrade(engine, "0004")
+    assert "job_owners" not in inspect(engine).get_table_names()
+    assert "owner" not in {c["name"] for c in inspect(engine).get_columns("units")}
+    assert _counts(engine, *_NEW) == counts
+
+    upgrade(engine)
+    owners = table("job_owners", column("job_id"), column("owner"), column("label"), column("withdrawn_at"))
+    with engine.connect() as conn:
+        rows = {r.job_id: r for r in conn.execute(select(owners)).all()}
+        unit_owners = set(conn.execute(select(units.c.owner)).scalars())
+    assert {job_id: (r.owner, r.label, r.withdrawn_at) for job_id, r in rows.items()} == {
+        finished: ("anonymous", "done", None),
+        queued: ("anonymous", "waiting", None),
+    }
+    assert unit_owners == {"anonymous"}
+    assert _counts(engine, *_NEW) == counts
+    for job_id, view in before.items():
+        assert queue.get(job_id) == view
+        assert queue.get(job_id, owner="anonymous") == view
+    # The migrated jobs go on: the queued one finishes, and its anonymous owner can delete it.
+    drain(settings)
+    assert queue.get(queued).status.value == "succeeded"
+    assert queue.withdraw(queued, "anonymous").deleted
+    assert queue.get(queued) is None

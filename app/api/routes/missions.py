@@ -10,7 +10,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import StreamingResponse
 
 from app.api import jobs
-from app.api.deps import QueueDep, SettingsDep, WriteAccess
+from app.api.deps import QueueDep, ReaderDep, SettingsDep, WriterDep
 from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
 from simcore.jobs.mission import samples_of
 from simcore.montecarlo import RunSamples
@@ -24,55 +24,64 @@ _NOT_FINISHED: dict[int | str, dict[str, Any]] = {
     409: {"model": Problem, "description": "the mission has not succeeded (yet)"}
 }
 _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "description": "API key missing or wrong"}}
+_BUSY: dict[int | str, dict[str, Any]] = {
+    429: {"model": Problem, "description": "over one of this client's limits (see Retry-After)"},
+    503: {"model": Problem, "description": "the queue is full, or the database does not answer (see Retry-After)"},
+}
 
 
 @router.post(
     "",
     status_code=status.HTTP_202_ACCEPTED,
     response_model=MissionAccepted,
-    dependencies=[WriteAccess],
     responses={
         200: {"model": MissionAccepted, "description": "an identical request has already succeeded"},
         400: {"model": Problem, "description": "the body cannot be decoded"},
         **_UNAUTHORIZED,
         413: {"model": Problem, "description": "request body too large"},
+        **_BUSY,
     },
 )
 def submit_mission(
-    request: MissionRequest, response: Response, queue: QueueDep, settings: SettingsDep
+    request: MissionRequest, response: Response, queue: QueueDep, settings: SettingsDep, caller: WriterDep
 ) -> MissionAccepted:
     """Queue a mission (202), or answer with an identical live or already computed one."""
-    mission = jobs.submit(queue, settings, "mission", request, response)
+    mission = jobs.submit(queue, settings, caller, "mission", request, response)
     links = mission_links(mission.id)
     response.headers["Location"] = links.self
     return MissionAccepted(id=mission.id, status=mission.status.value, links=links)
 
 
-@router.get("", response_model=MissionPage)
+@router.get("", response_model=MissionPage, responses=_UNAUTHORIZED)
 def list_missions(
     queue: QueueDep,
+    caller: ReaderDep,
     status_filter: Annotated[StatusName | None, Query(alias="status")] = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
     cursor: Annotated[str | None, Query(max_length=200)] = None,
 ) -> MissionPage:
     """Missions, newest first; follow ``next_cursor`` for older ones."""
-    views, next_cursor = jobs.page(jobs.MISSION, queue, status_filter, limit, cursor)
+    views, next_cursor = jobs.page(jobs.MISSION, queue, caller, status_filter, limit, cursor)
     return MissionPage(items=[MissionStatus.of(v) for v in views], next_cursor=next_cursor)
 
 
-@router.get("/{mission_id}", response_model=MissionStatus, responses=_NOT_FOUND)
-async def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
+@router.get("/{mission_id}", response_model=MissionStatus, responses={**_NOT_FOUND, **_UNAUTHORIZED})
+async def get_mission(mission_id: str, queue: QueueDep, caller: ReaderDep) -> MissionStatus:
     """Status, progress (runs done of total), timestamps, error, request and success summary of a mission."""
     # The most frequent request (clients poll it): the database read is the only step that
     # leaves the event loop; checking the response model stays on it.
-    view = await run_in_threadpool(queue.get, mission_id)
+    view = await run_in_threadpool(queue.get, mission_id, caller.scope)
     return MissionStatus.of(jobs.found(jobs.MISSION, queue, view, mission_id))
 
 
-@router.get("/{mission_id}/result", response_model=MissionResult, responses={**_NOT_FOUND, **_NOT_FINISHED})
-def get_result(mission_id: str, queue: QueueDep) -> MissionResult:
+@router.get(
+    "/{mission_id}/result",
+    response_model=MissionResult,
+    responses={**_NOT_FOUND, **_NOT_FINISHED, **_UNAUTHORIZED},
+)
+def get_result(mission_id: str, queue: QueueDep, caller: ReaderDep) -> MissionResult:
     """The merged MissionResult; 409 until the mission has succeeded."""
-    jobs.succeeded(jobs.MISSION, queue, mission_id)
+    jobs.succeeded(jobs.MISSION, queue, caller, mission_id)
     return MissionResult.model_validate(queue.result(mission_id))
 
 
@@ -94,11 +103,12 @@ def _csv(parts: list[RunSamples]) -> Iterator[str]:
         200: {"content": {"text/csv": {}}, "description": "run, flight_time_min, censored (0/1) per run"},
         **_NOT_FOUND,
         **_NOT_FINISHED,
+        **_UNAUTHORIZED,
     },
 )
-def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
+def get_samples(mission_id: str, queue: QueueDep, caller: ReaderDep) -> StreamingResponse:
     """Per-run flight times of a succeeded mission as CSV."""
-    jobs.succeeded(jobs.MISSION, queue, mission_id)
+    jobs.succeeded(jobs.MISSION, queue, caller, mission_id)
     return StreamingResponse(
         _csv(samples_of(queue.outputs(mission_id))),
         media_type="text/csv",
@@ -109,13 +119,12 @@ def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
 @router.delete(
     "/{mission_id}",
     response_model=MissionStatus,
-    dependencies=[WriteAccess],
-    responses={
-        **_NOT_FOUND,
-        **_UNAUTHORIZED,
-        409: {"model": Problem, "description": "the mission already succeeded or failed"},
-    },
+    responses={**_NOT_FOUND, **_UNAUTHORIZED},
 )
-def cancel_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
-    """Cancel a queued or running mission; workers stop its shards at their next check."""
-    return MissionStatus.of(jobs.cancel(jobs.MISSION, queue, mission_id))
+def cancel_mission(mission_id: str, queue: QueueDep, caller: WriterDep) -> MissionStatus:
+    """Cancel a queued or running mission, or delete a finished one (with its result and samples).
+
+    A mission other clients also submitted goes on for them: cancelling withdraws only this
+    client's interest. Workers stop a cancelled mission's shards at their next check.
+    """
+    return MissionStatus.of(jobs.cancel(jobs.MISSION, queue, caller, mission_id))

@@ -8,7 +8,7 @@ from fastapi import APIRouter, Query, Response, status
 from fastapi.concurrency import run_in_threadpool
 
 from app.api import jobs
-from app.api.deps import QueueDep, SettingsDep, WriteAccess
+from app.api.deps import Caller, QueueDep, ReaderDep, SettingsDep, WriterDep
 from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
 from app.queue import JobQueue
 from simcore.studies.figures import study_figures
@@ -18,67 +18,75 @@ router = APIRouter(prefix="/api/v1/studies", tags=["studies"])
 
 _NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": Problem, "description": "no such study"}}
 _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "description": "API key missing or wrong"}}
+_NOT_FINISHED: dict[int | str, dict[str, Any]] = {
+    409: {"model": Problem, "description": "the study has not succeeded (yet)"}
+}
+_BUSY: dict[int | str, dict[str, Any]] = {
+    429: {"model": Problem, "description": "over one of this client's limits (see Retry-After)"},
+    503: {"model": Problem, "description": "the queue is full, or the database does not answer (see Retry-After)"},
+}
 
 
 @router.post(
     "",
     status_code=status.HTTP_202_ACCEPTED,
     response_model=StudyAccepted,
-    dependencies=[WriteAccess],
     responses={
         200: {"model": StudyAccepted, "description": "an identical study has already succeeded"},
         400: {"model": Problem, "description": "the body cannot be decoded"},
         **_UNAUTHORIZED,
         413: {"model": Problem, "description": "request body too large"},
+        **_BUSY,
     },
 )
-def submit_study(study: StudyRequest, response: Response, queue: QueueDep, settings: SettingsDep) -> StudyAccepted:
+def submit_study(
+    study: StudyRequest, response: Response, queue: QueueDep, settings: SettingsDep, caller: WriterDep
+) -> StudyAccepted:
     """Queue a study cut into work units (202), or answer with an identical live or already computed one."""
-    view = jobs.submit(queue, settings, study.kind, study, response)
+    view = jobs.submit(queue, settings, caller, study.kind, study, response)
     links = study_links(view.id)
     response.headers["Location"] = links.self
     return StudyAccepted(id=view.id, status=view.status.value, links=links)
 
 
-@router.get("", response_model=StudyPage)
+@router.get("", response_model=StudyPage, responses=_UNAUTHORIZED)
 def list_studies(
     queue: QueueDep,
+    caller: ReaderDep,
     status_filter: Annotated[StatusName | None, Query(alias="status")] = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
     cursor: Annotated[str | None, Query(max_length=200)] = None,
 ) -> StudyPage:
     """Studies, newest first; follow ``next_cursor`` for older ones."""
-    views, next_cursor = jobs.page(jobs.STUDY, queue, status_filter, limit, cursor)
+    views, next_cursor = jobs.page(jobs.STUDY, queue, caller, status_filter, limit, cursor)
     return StudyPage(items=[StudyStatus.of(v) for v in views], next_cursor=next_cursor)
 
 
-@router.get("/{study_id}", response_model=StudyStatus, responses=_NOT_FOUND)
-async def get_study(study_id: str, queue: QueueDep) -> StudyStatus:
+@router.get("/{study_id}", response_model=StudyStatus, responses={**_NOT_FOUND, **_UNAUTHORIZED})
+async def get_study(study_id: str, queue: QueueDep, caller: ReaderDep) -> StudyStatus:
     """Status, progress (work units done of total), timestamps, error and request of a study."""
-    return StudyStatus.of(jobs.found(jobs.STUDY, queue, await run_in_threadpool(queue.get, study_id), study_id))
+    view = await run_in_threadpool(queue.get, study_id, caller.scope)
+    return StudyStatus.of(jobs.found(jobs.STUDY, queue, view, study_id))
 
 
-@router.get(
-    "/{study_id}/result",
-    responses={**_NOT_FOUND, 409: {"model": Problem, "description": "the study has not succeeded (yet)"}},
-)
-def get_study_result(study_id: str, queue: QueueDep) -> dict[str, Any]:
+@router.get("/{study_id}/result", responses={**_NOT_FOUND, **_NOT_FINISHED, **_UNAUTHORIZED})
+def get_study_result(study_id: str, queue: QueueDep, caller: ReaderDep) -> dict[str, Any]:
     """The study's answer (its shape depends on the kind and group); 409 until the study has succeeded."""
-    return _answer(queue, study_id)
+    return _answer(queue, caller, study_id)
 
 
 @router.get(
     "/{study_id}/figures",
     response_model=StudyFigures,
-    responses={**_NOT_FOUND, 409: {"model": Problem, "description": "the study has not succeeded (yet)"}},
+    responses={**_NOT_FOUND, **_NOT_FINISHED, **_UNAUTHORIZED},
 )
-def get_study_figures(study_id: str, queue: QueueDep) -> StudyFigures:
+def get_study_figures(study_id: str, queue: QueueDep, caller: ReaderDep) -> StudyFigures:
     """The study's figures as Plotly JSON (what the dashboard draws); 409 until the study has succeeded."""
-    return StudyFigures(figures=study_figures(_answer(queue, study_id)))
+    return StudyFigures(figures=study_figures(_answer(queue, caller, study_id)))
 
 
-def _answer(queue: JobQueue, study_id: str) -> dict[str, Any]:
-    jobs.succeeded(jobs.STUDY, queue, study_id)
+def _answer(queue: JobQueue, caller: Caller, study_id: str) -> dict[str, Any]:
+    jobs.succeeded(jobs.STUDY, queue, caller, study_id)
     result = queue.result(study_id)
     assert result is not None
     return result
@@ -87,13 +95,12 @@ def _answer(queue: JobQueue, study_id: str) -> dict[str, Any]:
 @router.delete(
     "/{study_id}",
     response_model=StudyStatus,
-    dependencies=[WriteAccess],
-    responses={
-        **_NOT_FOUND,
-        **_UNAUTHORIZED,
-        409: {"model": Problem, "description": "the study already succeeded or failed"},
-    },
+    responses={**_NOT_FOUND, **_UNAUTHORIZED},
 )
-def cancel_study(study_id: str, queue: QueueDep) -> StudyStatus:
-    """Cancel a queued or running study; workers drop its units at their next check."""
-    return StudyStatus.of(jobs.cancel(jobs.STUDY, queue, study_id))
+def cancel_study(study_id: str, queue: QueueDep, caller: WriterDep) -> StudyStatus:
+    """Cancel a queued or running study, or delete a finished one (with its result).
+
+    A study other clients also submitted goes on for them: cancelling withdraws only this
+    client's interest. Workers drop a cancelled study's units at their next check.
+    """
+    return StudyStatus.of(jobs.cancel(jobs.STUDY, queue, caller, study_id))
