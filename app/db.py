@@ -3,7 +3,10 @@
 No engine exists at import time: :func:`create_db_engine` builds one from :class:`Settings`, so a
 test can point the service at a fresh SQLite file or a fresh PostgreSQL schema.
 
-SQLite runs in WAL mode (readers never block the writer) with a busy timeout. Python's
+SQLite runs in WAL mode (readers never block the writer) with a busy timeout; PostgreSQL sessions
+have a statement and a lock timeout (``SORTIE_DB_STATEMENT_TIMEOUT_S``, ``SORTIE_DB_LOCK_TIMEOUT_S``),
+so a lock held too long fails the statements waiting for it instead of piling them up;
+:func:`is_unavailable` tells such errors (and a database that cannot be reached) from others. Python's
 ``sqlite3`` driver opens transactions lazily and only before DML, so the driver's own
 transaction handling is switched off and ``BEGIN`` is emitted here, which also lets
 :func:`write_transaction` take the write lock up front with ``BEGIN IMMEDIATE``: a deferred
@@ -23,6 +26,8 @@ from alembic.config import Config
 from alembic.runtime.migration import MigrationContext
 from alembic.script import ScriptDirectory
 from sqlalchemy import Connection, Engine, create_engine, event, text
+from sqlalchemy.exc import DBAPIError, InterfaceError, OperationalError
+from sqlalchemy.exc import TimeoutError as PoolTimeoutError
 
 import migrations
 from app.settings import Settings
@@ -40,7 +45,49 @@ def create_db_engine(settings: Settings) -> Engine:
         engine = create_engine(settings.database_url, connect_args={"timeout": settings.sqlite_busy_timeout_s})
         _configure_sqlite(engine, busy_timeout_ms=int(settings.sqlite_busy_timeout_s * 1000))
         return engine
-    return create_engine(settings.database_url, pool_pre_ping=True)
+    # A request waits for a pooled connection no longer than a statement may run.
+    engine = create_engine(settings.database_url, pool_pre_ping=True, pool_timeout=settings.db_statement_timeout_s)
+    _configure_postgresql(
+        engine,
+        statement_timeout_ms=int(settings.db_statement_timeout_s * 1000),
+        lock_timeout_ms=int(settings.db_lock_timeout_s * 1000),
+    )
+    return engine
+
+
+def _configure_postgresql(engine: Engine, statement_timeout_ms: int, lock_timeout_ms: int) -> None:
+    @event.listens_for(engine, "connect")
+    def _on_connect(dbapi_connection: Any, _record: Any) -> None:
+        # Session settings (not connection options, which the URL may already carry for search_path).
+        with dbapi_connection.cursor() as cursor:
+            cursor.execute(
+                "SELECT set_config('statement_timeout', %s, false), set_config('lock_timeout', %s, false)",
+                (f"{statement_timeout_ms}ms", f"{lock_timeout_ms}ms"),
+            )
+        dbapi_connection.commit()
+
+
+#: PostgreSQL errors that mean "not now" rather than "wrong": connection failures (class 08),
+#: a statement or lock wait timing out, the server shutting down or refusing connections.
+_UNAVAILABLE_SQLSTATES = {"57014", "55P03", "57P01", "57P02", "57P03", "53300"}
+
+
+def is_unavailable(err: BaseException) -> bool:
+    """Whether a database error means the database did not answer in time (or at all): worth a retry later."""
+    if isinstance(err, PoolTimeoutError | InterfaceError):
+        return True
+    if isinstance(err, DBAPIError) and err.connection_invalidated:
+        return True
+    if not isinstance(err, OperationalError):
+        return False
+    sqlstate = getattr(err.orig, "sqlstate", None)
+    if sqlstate is not None:
+        return sqlstate.startswith("08") or sqlstate in _UNAVAILABLE_SQLSTATES
+    message = str(err.orig).lower()
+    if "locked" in message or "busy" in message:  # SQLite's busy timeout ran out
+        return True
+    # psycopg: the server could not be reached (no SQLSTATE); SQLite's other operational errors are faults.
+    return err.orig is not None and type(err.orig).__module__.startswith("psycopg")
 
 
 def _configure_sqlite(engine: Engine, busy_timeout_ms: int) -> None:
@@ -117,6 +164,10 @@ def upgrade(engine: Engine, revision: str = "head") -> None:
     config = alembic_config()
     with engine.connect() as connection:
         if connection.dialect.name == "postgresql":
+            # Waiting for another process's migration, and a migration itself, may take longer
+            # than a request's timeouts; the connection is discarded afterwards.
+            connection.execute(text("SET statement_timeout = 0"))
+            connection.execute(text("SET lock_timeout = 0"))
             connection.execute(text("SELECT pg_advisory_lock(:key)"), {"key": _MIGRATION_LOCK_KEY})
             connection.commit()
         else:
@@ -131,6 +182,7 @@ def upgrade(engine: Engine, revision: str = "head") -> None:
                 connection.rollback()
                 connection.execute(text("SELECT pg_advisory_unlock(:key)"), {"key": _MIGRATION_LOCK_KEY})
                 connection.commit()
+                connection.invalidate()
 
 
 def downgrade(engine: Engine, revision: str) -> None:

@@ -10,10 +10,11 @@ from contextlib import asynccontextmanager
 from fastapi import FastAPI, HTTPException, Request, status
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import JSONResponse
+from sqlalchemy.exc import SQLAlchemyError
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from app.api.routes import dashboard, health, missions, studies
-from app.db import create_db_engine, upgrade
+from app.db import create_db_engine, is_unavailable, upgrade
 from app.queue import JobQueue
 from app.settings import Settings, load_settings
 from simcore import __version__
@@ -71,6 +72,22 @@ async def _internal_error(request: Request, exc: Exception) -> JSONResponse:
     return JSONResponse({"detail": "internal server error"}, status_code=status.HTTP_500_INTERNAL_SERVER_ERROR)
 
 
+#: How long a client is asked to wait when the database did not answer in time [s].
+DATABASE_RETRY_AFTER_S = 2
+
+
+async def _database_error(request: Request, exc: Exception) -> JSONResponse:
+    """503 with ``Retry-After`` when the database did not answer in time (a lock held, a timeout, down)."""
+    if not is_unavailable(exc):
+        return await _internal_error(request, exc)
+    log.warning("database unavailable on %s %s: %s", request.method, request.url.path, type(exc).__name__)
+    return JSONResponse(
+        {"detail": "the database did not answer in time; try again shortly"},
+        status_code=status.HTTP_503_SERVICE_UNAVAILABLE,
+        headers={"Retry-After": str(DATABASE_RETRY_AFTER_S)},
+    )
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
     """The API on the database of ``settings`` (read from the environment when omitted)."""
     settings = settings or load_settings()
@@ -92,6 +109,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.queue = JobQueue(engine, settings)
     app.add_exception_handler(Exception, _internal_error)
+    app.add_exception_handler(SQLAlchemyError, _database_error)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     if settings.cors_origins:
         app.add_middleware(

@@ -15,9 +15,13 @@ router = APIRouter(tags=["health"])
 log = logging.getLogger(__name__)
 
 
+_OK = Health(status="ok")
+
+
 @router.get("/healthz", response_model=Health)
-def healthz() -> Health:
-    return Health(status="ok")
+async def healthz() -> Health:
+    """The process answers; neither the database nor the thread pool is involved, so neither can delay it."""
+    return _OK
 
 
 @router.get("/readyz", response_model=Readiness, responses={503: {"model": Readiness, "description": "not ready"}})
