@@ -5,6 +5,13 @@
 * SQLite — ``UPDATE … WHERE id IN (SELECT … LIMIT n) RETURNING …`` inside ``BEGIN IMMEDIATE``:
   the database has one writer at a time, so the claim is atomic by construction.
 
+Claims are fair between clients: due units are taken in the order of (how many units of their
+owner are running now, their position in their owner's queue, when they became due), so a
+client with one small job is served at the next claim however many units another client queued
+first, and clients with equal work in progress take turns. A job shared by several clients
+counts for its first owner (``units.owner``). PostgreSQL cannot lock rows in a statement with
+window functions, so the fair order is computed in a subquery and the outer query locks.
+
 A claim hands out a lease (owner, a fresh token, an expiry); :mod:`app.queue.leases` renews,
 completes and ends it.
 """
@@ -16,18 +23,43 @@ import uuid
 from collections.abc import Sequence
 from typing import Any
 
-from sqlalchemy import Connection, Row, Select, select, update
+from sqlalchemy import Connection, Row, Select, Subquery, func, select, update
 
 from app.models import Status, jobs, units
 from app.queue.base import QueueBase, UnitLease
 
 
+def _due(now: dt.datetime, kinds: list[str]) -> Subquery:
+    """Queued units of ``kinds`` that are due, with their owner's running units and their place in its queue."""
+    running = (
+        select(units.c.owner, func.count().label("busy"))
+        .where(units.c.status == Status.RUNNING)
+        .group_by(units.c.owner)
+        .subquery("running")
+    )
+    return (
+        select(
+            units.c.id,
+            units.c.available_at,
+            func.coalesce(running.c.busy, 0).label("busy"),
+            func.row_number()
+            .over(partition_by=units.c.owner, order_by=(units.c.available_at, units.c.id))
+            .label("position"),
+        )
+        .select_from(units.outerjoin(running, running.c.owner == units.c.owner))
+        .where(units.c.status == Status.QUEUED, units.c.available_at <= now, units.c.kind.in_(kinds))
+        .subquery("due")
+    )
+
+
 def _claimable(now: dt.datetime, limit: int, kinds: list[str]) -> Select[Any]:
-    """The ids of the next ``limit`` queued units of ``kinds`` that are due, oldest first."""
+    """The ids of the next ``limit`` units to claim, in the fair order."""
+    due = _due(now, kinds)
     return (
         select(units.c.id)
-        .where(units.c.status == Status.QUEUED, units.c.available_at <= now, units.c.kind.in_(kinds))
-        .order_by(units.c.available_at, units.c.id)
+        .join(due, due.c.id == units.c.id)
+        .where(units.c.status == Status.QUEUED)
+        .order_by(due.c.busy, due.c.position, due.c.available_at, units.c.id)
         .limit(limit)
     )
 
@@ -38,7 +70,7 @@ _CLAIMED = (units.c.id, units.c.job_id, units.c.kind, units.c.number, units.c.sp
 def _claim_postgresql(
     conn: Connection, now: dt.datetime, limit: int, values: dict[str, Any], kinds: list[str]
 ) -> Sequence[Row[Any]]:
-    picked = _claimable(now, limit, kinds).with_for_update(skip_locked=True).cte("picked")
+    picked = _claimable(now, limit, kinds).with_for_update(of=units, skip_locked=True).cte("picked")
     return conn.execute(update(units).where(units.c.id == picked.c.id).values(**values).returning(*_CLAIMED)).all()
 
 
@@ -53,7 +85,7 @@ class Claims(QueueBase):
     """The worker side of the queue: taking units."""
 
     def claim(self, owner: str, limit: int = 1, kinds: Sequence[str] | None = None) -> list[UnitLease]:
-        """Lease up to ``limit`` queued units whose backoff has passed, oldest first.
+        """Lease up to ``limit`` queued units whose backoff has passed, in the fair order.
 
         ``kinds`` (default: every kind this queue knows) are the job kinds the caller computes: a
         worker of an older release leaves the kinds it does not know alone.

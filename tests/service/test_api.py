@@ -405,3 +405,45 @@ def test_database_is_migrated_on_start(database_url: str) -> None:
 
     assert current_revision(engine) == head_revision()
     engine.dispose()
+
+
+class TestAdmissionLimits:
+    def keyed(self, database_url: str, **limits: int) -> TestClient:
+        return TestClient(create_app(make_settings(database_url, api_keys=["k-one", "k-two"], **limits)))
+
+    def test_a_clients_queued_runs_are_capped_with_retry_after(self, database_url: str) -> None:
+        with self.keyed(database_url, max_queued_runs_per_client=20) as client:
+            assert client.post(MISSIONS, json=body(runs=15), headers=ONE).status_code == 202
+            over = client.post(MISSIONS, json=body(runs=10, seed=2), headers=ONE)
+            assert (over.status_code, over.headers["retry-after"]) == (429, "30")
+            assert "SORTIE_MAX_QUEUED_RUNS_PER_CLIENT = 20" in over.json()["detail"]
+            # An identical request adds no runs; another client has its own allowance.
+            assert client.post(MISSIONS, json=body(runs=15, label="again"), headers=ONE).status_code == 202
+            assert client.post(MISSIONS, json=body(runs=10, seed=2), headers=TWO).status_code == 202
+            assert len(client.get(MISSIONS, headers=ONE).json()["items"]) == 1
+            drain(make_settings(database_url))
+            assert client.post(MISSIONS, json=body(runs=10, seed=3), headers=ONE).status_code == 202
+
+    def test_the_whole_queue_is_capped_with_503(self, database_url: str) -> None:
+        with self.keyed(database_url, max_queued_runs=20) as client:
+            assert client.post(MISSIONS, json=body(runs=15), headers=ONE).status_code == 202
+            full = client.post(MISSIONS, json=body(runs=10, seed=2), headers=TWO)
+            assert (full.status_code, full.headers["retry-after"]) == (503, "60")
+            assert "SORTIE_MAX_QUEUED_RUNS = 20" in full.json()["detail"]
+
+    def test_live_studies_per_client_and_study_runs_are_capped(self, database_url: str) -> None:
+        group = {"kind": "group", "group": "cloud-type", "options": {"runs": 20}}
+        scan = {"kind": "year-scan", "options": {"step_min": 240, "day_step": 120, "sigma_shifts": [0.0]}}
+        with self.keyed(database_url, max_live_studies_per_client=1, max_study_runs=100) as client:
+            assert client.post("/api/v1/studies", json=group, headers=ONE).status_code == 202
+            busy = client.post("/api/v1/studies", json=scan, headers=ONE)
+            assert (busy.status_code, busy.headers["retry-after"]) == (429, "30")
+            assert "SORTIE_MAX_LIVE_STUDIES_PER_CLIENT = 1" in busy.json()["detail"]
+            assert client.post("/api/v1/studies", json=scan, headers=TWO).status_code == 202
+            # Waiting for a live study it already waits for is no second study.
+            assert client.post("/api/v1/studies", json=group, headers=ONE).status_code == 202
+            big = {"kind": "group", "group": "cloud-type", "options": {"runs": 30}}  # 4 cases of 30 runs
+            too_big = client.post("/api/v1/studies", json=big, headers=TWO)
+            assert too_big.status_code == 422
+            (error,) = too_big.json()["detail"]
+            assert error["loc"] == ["body", "kind"] and "SORTIE_MAX_STUDY_RUNS = 100" in error["msg"]

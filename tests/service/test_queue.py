@@ -363,3 +363,47 @@ def test_status_and_list_are_one_statement_each(engine: Engine, queue: JobQueue)
     assert (view.runs_done, view.units_total, view.runs_total) == (0, 10, 40)
     assert sorted(v.id for v in page) == sorted(ids)
     assert {v.units_total for v in page} == {10}
+
+
+def test_a_small_client_is_claimed_next_behind_a_big_client(queue: JobQueue) -> None:
+    # A big client queues 5 missions of 10 shards each first; a small client then queues one shard.
+    big = {queue.submit("mission", small_request(runs=40, seed=seed), owner="big").job.id for seed in range(5)}
+    small = queue.submit("mission", small_request(runs=3, seed=99), owner="small").job.id
+    (first,) = queue.claim("w1")
+    (second,) = queue.claim("w2")
+    assert (first.job_id in big, second.job_id) == (True, small)
+    # With one unit running each, the clients take turns; the small one has no more, so the big goes on.
+    (third,) = queue.claim("w3")
+    assert third.job_id in big
+    # A claim of several units orders them by the running counts at its start (workers claim one).
+    queue.submit("mission", small_request(runs=8, seed=98), owner="small")
+    batch = queue.claim("w4", limit=3)
+    assert sorted("big" if lease.job_id in big else "small" for lease in batch) == ["big", "small", "small"]
+
+
+def test_fair_order_counts_running_units_per_owner_on_both_backends(queue: JobQueue, clock: FakeClock) -> None:
+    for seed in range(3):
+        queue.submit("mission", small_request(runs=16, seed=seed), owner="a")
+    clock.advance(1)
+    queue.submit("mission", small_request(runs=16, seed=10), owner="b")
+    clock.advance(1)
+    queue.submit("mission", small_request(runs=16, seed=20), owner="c")
+    order = []
+    with queue.engine.connect() as conn:
+        owner_of = dict(conn.execute(select(units.c.job_id, units.c.owner)).all())
+    for n in range(9):
+        (lease,) = queue.claim(f"w{n}")
+        order.append(owner_of[lease.job_id])
+    # Round robin: each claim goes to a client with the fewest units running.
+    assert order == ["a", "b", "c"] * 3
+
+
+def test_a_shared_job_counts_for_its_first_owner(queue: JobQueue) -> None:
+    shared = queue.submit("mission", small_request(runs=8, seed=1), owner="first").job.id
+    assert queue.submit("mission", small_request(runs=8, seed=1), owner="second").job.id == shared
+    with queue.engine.connect() as conn:
+        assert set(conn.execute(select(units.c.owner).where(units.c.job_id == shared)).scalars()) == {"first"}
+    queue.claim("w1")
+    other = queue.submit("mission", small_request(runs=3, seed=2), owner="second").job.id
+    (lease,) = queue.claim("w2")
+    assert lease.job_id == other  # "second" has nothing running: its own job goes first
