@@ -11,6 +11,9 @@ lost (the job was cancelled, or the lease expired and the unit went to another w
 the worker is stopping and its grace period is over, in which case the unit is released for
 another worker rather than counted as a failed attempt.
 
+Between claims, a worker also applies the retention setting (``SORTIE_RETENTION_DAYS``): jobs
+finished longer ago are deleted, at most once an hour per worker.
+
 A database outage (server restarting, connections cut, a lock wait timing out) does not end
 the worker: every database step of the loop is retried after ``poll_interval_s · 2**(k-1)``
 seconds, at most ``db_retry_max_s``, until it succeeds or the worker is asked to stop. A unit
@@ -20,6 +23,7 @@ meanwhile passed to another worker (the write then changes nothing, as for any s
 
 from __future__ import annotations
 
+import datetime as dt
 import logging
 import os
 import socket
@@ -33,13 +37,16 @@ from sqlalchemy.exc import DBAPIError, InterfaceError, OperationalError, SQLAlch
 
 from app.db import create_db_engine, upgrade
 from app.logs import job_fields
-from app.queue import Completion, JobQueue, UnitLease
+from app.queue import Completion, JobQueue, UnitLease, utc_now
 from app.settings import Settings
 from simcore.jobs import Cancelled
 
 log = logging.getLogger(__name__)
 
 T = TypeVar("T")
+
+#: Retention (``SORTIE_RETENTION_DAYS``) is applied by each worker at most this often [s].
+RETENTION_EVERY_S = 3600.0
 
 
 def new_worker_id() -> str:
@@ -102,6 +109,7 @@ class Worker:
         self._interrupted = interrupted
         self._current: UnitRun | None = None
         self._finished = threading.Event()
+        self._next_purge = 0.0  # monotonic time of the next retention pass
 
     def stopping(self) -> bool:
         """Asked to stop: through the event (a supervisor) or ``interrupted`` (a signal, a dead parent)."""
@@ -147,7 +155,18 @@ class Worker:
 
     def _claim(self) -> list[UnitLease]:
         self.queue.reap_expired()
+        self._apply_retention()
         return self.queue.claim(self.worker_id, limit=1)
+
+    def _apply_retention(self) -> None:
+        """With ``retention_days`` set, delete the jobs finished longer ago, at most once per ``RETENTION_EVERY_S``."""
+        days = self.settings.retention_days
+        if days is None or time.monotonic() < self._next_purge:
+            return
+        removed = self.queue.purge(utc_now() - dt.timedelta(days=days))
+        self._next_purge = time.monotonic() + RETENTION_EVERY_S
+        if removed:
+            log.info("deleted %d jobs finished more than %g days ago", len(removed), days, extra=self._fields)
 
     def outage_delay_s(self, failures: int) -> float:
         """Wait after the ``failures``-th consecutive failed attempt to reach the database."""

@@ -1,13 +1,16 @@
 """``sortie serve``, ``sortie worker`` and ``sortie db upgrade``: the service processes.
 
 ``serve`` runs the API (and the dashboard) with N embedded worker processes; ``worker`` runs
-workers only, to scale out against a shared PostgreSQL; ``db upgrade`` applies migrations.
+workers only, to scale out against a shared PostgreSQL; ``db upgrade`` applies migrations and
+``db purge --older-than 30d`` deletes the jobs finished longer ago.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime as dt
 import ipaddress
+import re
 import socket
 import sys
 import time
@@ -138,6 +141,45 @@ def db_upgrade(_args: argparse.Namespace) -> int:
     return 0
 
 
+def db_purge(args: argparse.Namespace) -> int:
+    settings = _settings("db purge")
+    if settings is None:
+        return EXIT_CONFIG
+
+    from app.db import create_db_engine, upgrade
+    from app.queue import JobQueue, utc_now
+
+    engine = create_db_engine(settings)
+    if settings.migrate_on_start:
+        upgrade(engine)
+    removed = JobQueue(engine, settings).purge(utc_now() - args.older_than)
+    for job in removed:
+        finished = job.finished_at.isoformat(timespec="seconds") if job.finished_at else "?"
+        print(f"deleted {job.kind} {job.id} ({job.status.value}, finished {finished})")
+    print(f"deleted {len(removed)} jobs finished more than {_describe(args.older_than)} ago")
+    engine.dispose()
+    return 0
+
+
+_AGE = re.compile(r"^(\d+(?:\.\d+)?)([dhm])$")
+_AGE_UNITS = {"d": "days", "h": "hours", "m": "minutes"}
+
+
+def _age(text: str) -> dt.timedelta:
+    """``30d``, ``12h`` or ``90m`` as a time span."""
+    match = _AGE.match(text.strip())
+    if match is None:
+        raise argparse.ArgumentTypeError(
+            f"must be a number of days, hours or minutes such as 30d, 12h, 90m (got {text!r})"
+        )
+    return dt.timedelta(**{_AGE_UNITS[match.group(2)]: float(match.group(1))})
+
+
+def _describe(age: dt.timedelta) -> str:
+    days = age.total_seconds() / 86400
+    return f"{days:g} days" if days >= 1 else f"{age.total_seconds() / 3600:g} hours"
+
+
 def _positive(text: str) -> int:
     value = int(text)
     if value < 1:
@@ -181,3 +223,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     db_sub = p.add_subparsers(dest="db_command", required=True, metavar="ACTION")
     up = db_sub.add_parser("upgrade", help="apply migrations", description="Apply every pending migration.")
     up.set_defaults(handler=db_upgrade)
+    purge = db_sub.add_parser(
+        "purge",
+        help="delete old finished jobs",
+        description="Delete the jobs (their units, samples and results too) that finished longer ago than AGE.",
+    )
+    purge.add_argument("--older-than", type=_age, required=True, metavar="AGE", help="30d, 12h or 90m")
+    purge.set_defaults(handler=db_purge)

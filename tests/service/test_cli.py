@@ -124,3 +124,34 @@ def test_worker_concurrency_must_be_positive(capsys: pytest.CaptureFixture[str])
 )
 def test_dashboard_url_names_host_and_port(host: str, url: str) -> None:
     assert dashboard_url(host, 8000) == url
+
+
+def test_db_purge_deletes_old_finished_jobs_and_says_which(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from app.db import create_db_engine, upgrade
+    from app.queue import JobQueue
+    from tests.service.conftest import FakeClock, small_request
+
+    url = f"sqlite:///{tmp_path / 'sortie.db'}"
+    monkeypatch.setenv("SORTIE_DATABASE_URL", url)
+    settings = load_settings()
+    engine = create_db_engine(settings)
+    upgrade(engine)
+    queue = JobQueue(engine, settings, clock=FakeClock())  # months before now
+    old = queue.cancel(queue.submit("mission", small_request(runs=3)).job.id).id
+    live = queue.submit("mission", small_request(runs=3, seed=2)).job.id
+    recent = JobQueue(engine, settings).submit("mission", small_request(runs=3, seed=3)).job.id
+    JobQueue(engine, settings).cancel(recent)
+
+    assert main(["db", "purge", "--older-than", "30d"]) == 0
+    out = capsys.readouterr().out
+    assert f"deleted mission {old} (cancelled, finished 2026-07-15T12:00:00+00:00)" in out
+    assert "deleted 1 jobs finished more than 30 days ago" in out
+    assert queue.get(old) is None and queue.get(live) is not None and queue.get(recent) is not None
+    engine.dispose()
+
+    with pytest.raises(SystemExit) as err:
+        main(["db", "purge", "--older-than", "a month"])
+    assert err.value.code == 2
+    assert "such as 30d, 12h, 90m" in capsys.readouterr().err

@@ -19,7 +19,7 @@ import pytest
 from sqlalchemy import Engine, event, func, insert, select, update
 from sqlalchemy.exc import IntegrityError
 
-from app.models import Status, jobs, unit_payloads, units
+from app.models import Status, job_owners, job_results, jobs, unit_payloads, units
 from app.queue import Completion, JobQueue, utc_now
 from app.settings import Settings
 from simcore import montecarlo
@@ -407,3 +407,47 @@ def test_a_shared_job_counts_for_its_first_owner(queue: JobQueue) -> None:
     other = queue.submit("mission", small_request(runs=3, seed=2), owner="second").job.id
     (lease,) = queue.claim("w2")
     assert lease.job_id == other  # "second" has nothing running: its own job goes first
+
+
+def test_purge_deletes_old_finished_jobs_with_everything_they_hold(queue: JobQueue, clock: FakeClock) -> None:
+    old = queue.submit("mission", small_request(runs=6, seed=1), owner="a").job.id
+    queue.submit("mission", small_request(runs=6, seed=1), owner="b")  # a second owner: deleted all the same
+    for lease in queue.claim("w", limit=10):
+        queue.complete(lease, compute(lease), 0.1)
+    live = queue.submit("mission", small_request(runs=6, seed=2)).job.id
+    cancelled = queue.submit("mission", small_request(runs=6, seed=3)).job.id
+    queue.cancel(cancelled)
+    clock.advance(40 * 86400)
+    recent = queue.cancel(queue.submit("mission", small_request(runs=6, seed=4)).job.id).id
+
+    removed = queue.purge(clock() - dt.timedelta(days=30))
+    assert sorted(job.id for job in removed) == sorted([old, cancelled])
+    assert {job.id for job in removed if job.status is Status.SUCCEEDED} == {old}
+    assert queue.get(old) is None and queue.get(cancelled) is None
+    assert queue.get(live).status is Status.QUEUED  # never a live job, however old
+    assert queue.get(recent).status is Status.CANCELLED
+    with queue.engine.connect() as conn:
+        assert set(conn.execute(select(units.c.job_id)).scalars()) == {live, recent}
+        assert conn.execute(select(func.count()).select_from(unit_payloads)).scalar_one() == 0
+        assert conn.execute(select(func.count()).select_from(job_results)).scalar_one() == 0
+        assert set(conn.execute(select(job_owners.c.job_id)).scalars()) == {live, recent}
+    assert queue.purge(clock() - dt.timedelta(days=30)) == []
+
+
+def test_workers_apply_the_retention_between_claims(database_url: str, engine: Engine, clock: FakeClock) -> None:
+    from tests.service.conftest import make_settings
+    from worker.loop import Worker
+
+    settings = make_settings(database_url, retention_days=30)
+    queue = JobQueue(engine, settings, clock=clock)  # the fake clock stands months before now
+    old = queue.cancel(queue.submit("mission", small_request(runs=6)).job.id).id
+    live = queue.submit("mission", small_request(runs=6, seed=2)).job.id
+    worker = Worker(settings)
+    try:
+        worker._claim()
+        assert queue.get(old) is None and queue.get(live) is not None
+        again = queue.cancel(queue.submit("mission", small_request(runs=6, seed=3)).job.id).id
+        worker._claim()  # within the hour: no second pass
+        assert queue.get(again) is not None
+    finally:
+        worker.queue.engine.dispose()
