@@ -1,4 +1,4 @@
-"""Service benchmark: ``sortie serve`` as shipped (SQLite, two embedded workers), measured over HTTP.
+"""Service benchmark: ``sortie serve`` as shipped (two embedded workers), measured over HTTP.
 
 Prints JSON with
 
@@ -11,7 +11,10 @@ Prints JSON with
 The clients run on the same machine as the server and its workers, and so does anything else
 running there (``load_average_1m_*``): compare runs made one after the other on one machine.
 
-Usage: ``python bench/service.py [--clients 8] [--seconds 5] [--port 0]``.
+The database is a fresh SQLite file by default; ``--database postgresql://…`` runs the server
+on a fresh schema of that PostgreSQL database instead (dropped afterwards).
+
+Usage: ``python bench/service.py [--clients 8] [--seconds 5] [--port 0] [--database URL]``.
 """
 
 from __future__ import annotations
@@ -27,7 +30,11 @@ import sys
 import tempfile
 import threading
 import time
+import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from urllib.parse import quote
 
 import httpx
 import numpy as np
@@ -62,6 +69,25 @@ def _submit(http: httpx.Client, request: dict) -> str:
     response = http.post(MISSIONS, json=request)
     response.raise_for_status()
     return response.json()["id"]
+
+
+@contextmanager
+def _database(url: str | None, directory: Path) -> Iterator[str]:
+    """The URL of a fresh database: a SQLite file in ``directory``, or a new schema on PostgreSQL ``url``."""
+    if url is None:
+        yield f"sqlite:///{directory / 'sortie.db'}"
+        return
+    import psycopg
+
+    schema = f"bench_{uuid.uuid4().hex[:12]}"
+    with psycopg.connect(url, autocommit=True) as conn:
+        conn.execute(f'CREATE SCHEMA "{schema}"')
+    separator = "&" if "?" in url else "?"
+    try:
+        yield f"{url}{separator}options={quote(f'-csearch_path={schema}')}"
+    finally:
+        with psycopg.connect(url, autocommit=True) as conn:
+            conn.execute(f'DROP SCHEMA "{schema}" CASCADE')
 
 
 def _status_reads(base_url: str, mission_id: str, clients: int, seconds: float) -> dict:
@@ -106,13 +132,16 @@ def main() -> int:
     parser.add_argument("--clients", type=int, default=8, help="concurrent status readers")
     parser.add_argument("--seconds", type=float, default=5.0, help="duration of the status-read measurement")
     parser.add_argument("--port", type=int, default=0, help="port for the server (0: any free port)")
+    parser.add_argument(
+        "--database", help="postgresql://USER@HOST:PORT/DB to run on (a fresh schema); default a fresh SQLite file"
+    )
     args = parser.parse_args()
 
     load_before = round(os.getloadavg()[0], 2)
     port = args.port or _free_port()
     base_url = f"http://127.0.0.1:{port}"
-    with tempfile.TemporaryDirectory() as tmp:
-        env = {**os.environ, "SORTIE_DATABASE_URL": f"sqlite:///{Path(tmp) / 'sortie.db'}", "SORTIE_WORKERS": "2"}
+    with tempfile.TemporaryDirectory() as tmp, _database(args.database, Path(tmp)) as database_url:
+        env = {**os.environ, "SORTIE_DATABASE_URL": database_url, "SORTIE_WORKERS": "2"}
         log = (Path(tmp) / "serve.log").open("wb")
         server = subprocess.Popen(
             [sys.executable, "-m", "sortie.cli", "serve", "--port", str(port)],
@@ -174,7 +203,12 @@ def main() -> int:
                     "load_average_1m_before": load_before,
                     "load_average_1m_after": round(os.getloadavg()[0], 2),
                 },
-                "server": {"database": "sqlite", "workers": 2, "shard_runs": 2000, "startup_s": round(startup_s, 2)},
+                "server": {
+                    "database": "postgresql" if args.database else "sqlite",
+                    "workers": 2,
+                    "shard_runs": 2000,
+                    "startup_s": round(startup_s, 2),
+                },
                 "warmup_s": round(warmup_s, 3),
                 "default_request": {
                     "runs": result["runs"],
