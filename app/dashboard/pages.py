@@ -66,7 +66,7 @@ def _page(request: Request, template: str, page: str, **context: Any) -> HTMLRes
     settings = getattr(request.app.state, "settings", None)
     base = {
         "page": page,
-        "auth_required": bool(settings is not None and settings.api_keys),
+        "auth_required": bool(settings is not None and (settings.api_keys or settings.admin_keys)),
         "model_version": MODEL_VERSION,
     }
     return templates.TemplateResponse(request, template, {**base, **context})

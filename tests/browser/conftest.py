@@ -8,6 +8,7 @@ of its page under ``test-artifacts/browser/``.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import socket
@@ -90,7 +91,9 @@ class Server:
         self.process = subprocess.Popen(
             command, cwd=ROOT, env=environment, stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True
         )
-        self.http = httpx.Client(base_url=self.url, timeout=10.0)
+        # A keyed server's reads need the key too: the test's own requests carry it.
+        headers = {"Authorization": f"Bearer {self.api_key}"} if self.api_key else {}
+        self.http = httpx.Client(base_url=self.url, timeout=10.0, headers=headers)
 
     def wait_until(self, path: str, timeout_s: float = 90.0) -> None:
         deadline = time.monotonic() + timeout_s
@@ -185,12 +188,15 @@ def keyed_server(browser: Any, tmp_path_factory: pytest.TempPathFactory) -> Iter
 def new_page(browser: Any, request: pytest.FixtureRequest) -> Iterator[Callable[[Server], Any]]:
     """Opens a page on a server in a fresh browser context; screenshots it afterwards.
 
-    Uncaught script errors on the page fail the test.
+    On a server with an API key the key is saved in the browser first, as a user would paste it,
+    unless ``with_key=False``. Uncaught script errors on the page fail the test.
     """
     opened: list[tuple[Any, Any, list[str]]] = []
 
-    def open_page(on: Server) -> Any:
+    def open_page(on: Server, with_key: bool = True) -> Any:
         context = browser.new_context(viewport=VIEWPORT, base_url=on.url)
+        if on.api_key and with_key:
+            context.add_init_script(f"window.localStorage.setItem('sortie.apiKey', {json.dumps(on.api_key)})")
         page = context.new_page()
         errors: list[str] = []
         page.on("pageerror", lambda error: errors.append(str(error)))

@@ -228,7 +228,9 @@ def test_compare_draws_one_curve_per_mission(server: Any, new_page: Any) -> None
 
 
 def test_api_key_is_pasted_once_and_sent(keyed_server: Any, new_page: Any) -> None:
-    page = new_page(keyed_server)
+    page = new_page(keyed_server, with_key=False)
+    page.goto("/missions")  # reads need the key too: the list says so
+    page.get_by_text("needs an API key").first.wait_for()
     page.goto("/")
     assert page.is_visible("#api-key-form")
     page.fill("#f-monte_carlo-runs", "500")
@@ -243,6 +245,9 @@ def test_api_key_is_pasted_once_and_sent(keyed_server: Any, new_page: Any) -> No
     mission = keyed_server.mission(mission_id_of(page))
     assert mission["progress"]["runs_total"] == 500
 
+    page.goto("/missions")  # with the key saved, the list shows the client's missions
+    page.locator(f"tr[data-mission-id='{mission['id']}']").wait_for()
+    page.go_back()
     page.reload()  # the key stays in this browser
     page.click("#mission-cancel")
     page.locator("#mission-status-badge", has_text="cancelled").wait_for()

@@ -98,7 +98,7 @@ export function initApiKey() {
   const input = document.getElementById("api-key");
   const state = document.getElementById("api-key-state");
   const show = () => {
-    state.textContent = apiKey() ? "Key saved in this browser." : "No key: submitting and cancelling need one.";
+    state.textContent = apiKey() ? "Key saved in this browser." : "No key: your jobs, submitting and cancelling need one.";
   };
   form.addEventListener("submit", (event) => {
     event.preventDefault();
