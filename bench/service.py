@@ -14,7 +14,10 @@ running there (``load_average_1m_*``): compare runs made one after the other on 
 The database is a fresh SQLite file by default; ``--database postgresql://…`` runs the server
 on a fresh schema of that PostgreSQL database instead (dropped afterwards).
 
-Usage: ``python bench/service.py [--clients 8] [--seconds 5] [--port 0] [--database URL]``.
+``--api-key KEY`` runs the server with that key and sends it, so status reads go through the
+owner's view of a job (without keys every read sees every job).
+
+Usage: ``python bench/service.py [--clients 8] [--seconds 5] [--port 0] [--database URL] [--api-key KEY]``.
 """
 
 from __future__ import annotations
@@ -90,14 +93,14 @@ def _database(url: str | None, directory: Path) -> Iterator[str]:
             conn.execute(f'DROP SCHEMA "{schema}" CASCADE')
 
 
-def _status_reads(base_url: str, mission_id: str, clients: int, seconds: float) -> dict:
+def _status_reads(base_url: str, mission_id: str, clients: int, seconds: float, headers: dict[str, str]) -> dict:
     latencies: list[list[float]] = [[] for _ in range(clients)]
     errors = [0] * clients
     start = threading.Barrier(clients + 1)
     stop_at = [0.0]
 
     def client(index: int) -> None:
-        with httpx.Client(base_url=base_url, timeout=10.0) as http:
+        with httpx.Client(base_url=base_url, timeout=10.0, headers=headers) as http:
             start.wait()
             while time.monotonic() < stop_at[0]:
                 t0 = time.perf_counter()
@@ -135,13 +138,19 @@ def main() -> int:
     parser.add_argument(
         "--database", help="postgresql://USER@HOST:PORT/DB to run on (a fresh schema); default a fresh SQLite file"
     )
+    parser.add_argument(
+        "--api-key", help="run the server with this one API key and send it (reads then see the key's own jobs)"
+    )
     args = parser.parse_args()
+    headers = {"Authorization": f"Bearer {args.api_key}"} if args.api_key else {}
 
     load_before = round(os.getloadavg()[0], 2)
     port = args.port or _free_port()
     base_url = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory() as tmp, _database(args.database, Path(tmp)) as database_url:
         env = {**os.environ, "SORTIE_DATABASE_URL": database_url, "SORTIE_WORKERS": "2"}
+        if args.api_key:
+            env["SORTIE_API_KEYS"] = args.api_key
         log = (Path(tmp) / "serve.log").open("wb")
         server = subprocess.Popen(
             [sys.executable, "-m", "sortie.cli", "serve", "--port", str(port)],
@@ -151,7 +160,7 @@ def main() -> int:
             stderr=subprocess.STDOUT,
         )
         try:
-            with httpx.Client(base_url=base_url, timeout=30.0) as http:
+            with httpx.Client(base_url=base_url, timeout=30.0, headers=headers) as http:
                 started = time.monotonic()
                 while True:
                     try:
@@ -182,7 +191,7 @@ def main() -> int:
                 time.sleep(0.5)
                 before = http.get(f"{MISSIONS}/{busy_id}").json()
                 server_cpu_s = _cpu_s(server.pid)
-                reads = _status_reads(base_url, busy_id, args.clients, args.seconds)
+                reads = _status_reads(base_url, busy_id, args.clients, args.seconds, headers)
                 server_cpu_s = _cpu_s(server.pid) - server_cpu_s
                 after = http.get(f"{MISSIONS}/{busy_id}").json()
                 http.delete(f"{MISSIONS}/{busy_id}")
@@ -205,6 +214,7 @@ def main() -> int:
                 },
                 "server": {
                     "database": "postgresql" if args.database else "sqlite",
+                    "api_key": bool(args.api_key),
                     "workers": 2,
                     "shard_runs": 2000,
                     "startup_s": round(startup_s, 2),
