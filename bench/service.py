@@ -1,4 +1,4 @@
-"""Service benchmark: ``sortie serve`` as shipped (SQLite, two embedded workers), measured over HTTP.
+"""Service benchmark: ``sortie serve`` as shipped (two embedded workers), measured over HTTP.
 
 Prints JSON with
 
@@ -11,7 +11,13 @@ Prints JSON with
 The clients run on the same machine as the server and its workers, and so does anything else
 running there (``load_average_1m_*``): compare runs made one after the other on one machine.
 
-Usage: ``python bench/service.py [--clients 8] [--seconds 5] [--port 0]``.
+The database is a fresh SQLite file by default; ``--database postgresql://…`` runs the server
+on a fresh schema of that PostgreSQL database instead (dropped afterwards).
+
+``--api-key KEY`` runs the server with that key and sends it, so status reads go through the
+owner's view of a job (without keys every read sees every job).
+
+Usage: ``python bench/service.py [--clients 8] [--seconds 5] [--port 0] [--database URL] [--api-key KEY]``.
 """
 
 from __future__ import annotations
@@ -27,7 +33,11 @@ import sys
 import tempfile
 import threading
 import time
+import uuid
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from urllib.parse import quote
 
 import httpx
 import numpy as np
@@ -64,14 +74,33 @@ def _submit(http: httpx.Client, request: dict) -> str:
     return response.json()["id"]
 
 
-def _status_reads(base_url: str, mission_id: str, clients: int, seconds: float) -> dict:
+@contextmanager
+def _database(url: str | None, directory: Path) -> Iterator[str]:
+    """The URL of a fresh database: a SQLite file in ``directory``, or a new schema on PostgreSQL ``url``."""
+    if url is None:
+        yield f"sqlite:///{directory / 'sortie.db'}"
+        return
+    import psycopg
+
+    schema = f"bench_{uuid.uuid4().hex[:12]}"
+    with psycopg.connect(url, autocommit=True) as conn:
+        conn.execute(f'CREATE SCHEMA "{schema}"')
+    separator = "&" if "?" in url else "?"
+    try:
+        yield f"{url}{separator}options={quote(f'-csearch_path={schema}')}"
+    finally:
+        with psycopg.connect(url, autocommit=True) as conn:
+            conn.execute(f'DROP SCHEMA "{schema}" CASCADE')
+
+
+def _status_reads(base_url: str, mission_id: str, clients: int, seconds: float, headers: dict[str, str]) -> dict:
     latencies: list[list[float]] = [[] for _ in range(clients)]
     errors = [0] * clients
     start = threading.Barrier(clients + 1)
     stop_at = [0.0]
 
     def client(index: int) -> None:
-        with httpx.Client(base_url=base_url, timeout=10.0) as http:
+        with httpx.Client(base_url=base_url, timeout=10.0, headers=headers) as http:
             start.wait()
             while time.monotonic() < stop_at[0]:
                 t0 = time.perf_counter()
@@ -106,13 +135,22 @@ def main() -> int:
     parser.add_argument("--clients", type=int, default=8, help="concurrent status readers")
     parser.add_argument("--seconds", type=float, default=5.0, help="duration of the status-read measurement")
     parser.add_argument("--port", type=int, default=0, help="port for the server (0: any free port)")
+    parser.add_argument(
+        "--database", help="postgresql://USER@HOST:PORT/DB to run on (a fresh schema); default a fresh SQLite file"
+    )
+    parser.add_argument(
+        "--api-key", help="run the server with this one API key and send it (reads then see the key's own jobs)"
+    )
     args = parser.parse_args()
+    headers = {"Authorization": f"Bearer {args.api_key}"} if args.api_key else {}
 
     load_before = round(os.getloadavg()[0], 2)
     port = args.port or _free_port()
     base_url = f"http://127.0.0.1:{port}"
-    with tempfile.TemporaryDirectory() as tmp:
-        env = {**os.environ, "SORTIE_DATABASE_URL": f"sqlite:///{Path(tmp) / 'sortie.db'}", "SORTIE_WORKERS": "2"}
+    with tempfile.TemporaryDirectory() as tmp, _database(args.database, Path(tmp)) as database_url:
+        env = {**os.environ, "SORTIE_DATABASE_URL": database_url, "SORTIE_WORKERS": "2"}
+        if args.api_key:
+            env["SORTIE_API_KEYS"] = args.api_key
         log = (Path(tmp) / "serve.log").open("wb")
         server = subprocess.Popen(
             [sys.executable, "-m", "sortie.cli", "serve", "--port", str(port)],
@@ -122,7 +160,7 @@ def main() -> int:
             stderr=subprocess.STDOUT,
         )
         try:
-            with httpx.Client(base_url=base_url, timeout=30.0) as http:
+            with httpx.Client(base_url=base_url, timeout=30.0, headers=headers) as http:
                 started = time.monotonic()
                 while True:
                     try:
@@ -153,7 +191,7 @@ def main() -> int:
                 time.sleep(0.5)
                 before = http.get(f"{MISSIONS}/{busy_id}").json()
                 server_cpu_s = _cpu_s(server.pid)
-                reads = _status_reads(base_url, busy_id, args.clients, args.seconds)
+                reads = _status_reads(base_url, busy_id, args.clients, args.seconds, headers)
                 server_cpu_s = _cpu_s(server.pid) - server_cpu_s
                 after = http.get(f"{MISSIONS}/{busy_id}").json()
                 http.delete(f"{MISSIONS}/{busy_id}")
@@ -174,7 +212,13 @@ def main() -> int:
                     "load_average_1m_before": load_before,
                     "load_average_1m_after": round(os.getloadavg()[0], 2),
                 },
-                "server": {"database": "sqlite", "workers": 2, "shard_runs": 2000, "startup_s": round(startup_s, 2)},
+                "server": {
+                    "database": "postgresql" if args.database else "sqlite",
+                    "api_key": bool(args.api_key),
+                    "workers": 2,
+                    "shard_runs": 2000,
+                    "startup_s": round(startup_s, 2),
+                },
                 "warmup_s": round(warmup_s, 3),
                 "default_request": {
                     "runs": result["runs"],

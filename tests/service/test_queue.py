@@ -19,7 +19,7 @@ import pytest
 from sqlalchemy import Engine, event, func, insert, select, update
 from sqlalchemy.exc import IntegrityError
 
-from app.models import Status, jobs, unit_payloads, units
+from app.models import Status, job_owners, job_results, jobs, unit_payloads, units
 from app.queue import Completion, JobQueue, utc_now
 from app.settings import Settings
 from simcore import montecarlo
@@ -363,3 +363,91 @@ def test_status_and_list_are_one_statement_each(engine: Engine, queue: JobQueue)
     assert (view.runs_done, view.units_total, view.runs_total) == (0, 10, 40)
     assert sorted(v.id for v in page) == sorted(ids)
     assert {v.units_total for v in page} == {10}
+
+
+def test_a_small_client_is_claimed_next_behind_a_big_client(queue: JobQueue) -> None:
+    # A big client queues 5 missions of 10 shards each first; a small client then queues one shard.
+    big = {queue.submit("mission", small_request(runs=40, seed=seed), owner="big").job.id for seed in range(5)}
+    small = queue.submit("mission", small_request(runs=3, seed=99), owner="small").job.id
+    (first,) = queue.claim("w1")
+    (second,) = queue.claim("w2")
+    assert (first.job_id in big, second.job_id) == (True, small)
+    # With one unit running each, the clients take turns; the small one has no more, so the big goes on.
+    (third,) = queue.claim("w3")
+    assert third.job_id in big
+    # A claim of several units orders them by the running counts at its start (workers claim one).
+    queue.submit("mission", small_request(runs=8, seed=98), owner="small")
+    batch = queue.claim("w4", limit=3)
+    assert sorted("big" if lease.job_id in big else "small" for lease in batch) == ["big", "small", "small"]
+
+
+def test_fair_order_counts_running_units_per_owner_on_both_backends(queue: JobQueue, clock: FakeClock) -> None:
+    for seed in range(3):
+        queue.submit("mission", small_request(runs=16, seed=seed), owner="a")
+    clock.advance(1)
+    queue.submit("mission", small_request(runs=16, seed=10), owner="b")
+    clock.advance(1)
+    queue.submit("mission", small_request(runs=16, seed=20), owner="c")
+    order = []
+    with queue.engine.connect() as conn:
+        owner_of = dict(conn.execute(select(units.c.job_id, units.c.owner)).all())
+    for n in range(9):
+        (lease,) = queue.claim(f"w{n}")
+        order.append(owner_of[lease.job_id])
+    # Round robin: each claim goes to a client with the fewest units running.
+    assert order == ["a", "b", "c"] * 3
+
+
+def test_a_shared_job_counts_for_its_first_owner(queue: JobQueue) -> None:
+    shared = queue.submit("mission", small_request(runs=8, seed=1), owner="first").job.id
+    assert queue.submit("mission", small_request(runs=8, seed=1), owner="second").job.id == shared
+    with queue.engine.connect() as conn:
+        assert set(conn.execute(select(units.c.owner).where(units.c.job_id == shared)).scalars()) == {"first"}
+    queue.claim("w1")
+    other = queue.submit("mission", small_request(runs=3, seed=2), owner="second").job.id
+    (lease,) = queue.claim("w2")
+    assert lease.job_id == other  # "second" has nothing running: its own job goes first
+
+
+def test_purge_deletes_old_finished_jobs_with_everything_they_hold(queue: JobQueue, clock: FakeClock) -> None:
+    old = queue.submit("mission", small_request(runs=6, seed=1), owner="a").job.id
+    queue.submit("mission", small_request(runs=6, seed=1), owner="b")  # a second owner: deleted all the same
+    for lease in queue.claim("w", limit=10):
+        queue.complete(lease, compute(lease), 0.1)
+    live = queue.submit("mission", small_request(runs=6, seed=2)).job.id
+    cancelled = queue.submit("mission", small_request(runs=6, seed=3)).job.id
+    queue.cancel(cancelled)
+    clock.advance(40 * 86400)
+    recent = queue.cancel(queue.submit("mission", small_request(runs=6, seed=4)).job.id).id
+
+    removed = queue.purge(clock() - dt.timedelta(days=30))
+    assert sorted(job.id for job in removed) == sorted([old, cancelled])
+    assert {job.id for job in removed if job.status is Status.SUCCEEDED} == {old}
+    assert queue.get(old) is None and queue.get(cancelled) is None
+    assert queue.get(live).status is Status.QUEUED  # never a live job, however old
+    assert queue.get(recent).status is Status.CANCELLED
+    with queue.engine.connect() as conn:
+        assert set(conn.execute(select(units.c.job_id)).scalars()) == {live, recent}
+        assert conn.execute(select(func.count()).select_from(unit_payloads)).scalar_one() == 0
+        assert conn.execute(select(func.count()).select_from(job_results)).scalar_one() == 0
+        assert set(conn.execute(select(job_owners.c.job_id)).scalars()) == {live, recent}
+    assert queue.purge(clock() - dt.timedelta(days=30)) == []
+
+
+def test_workers_apply_the_retention_between_claims(database_url: str, engine: Engine, clock: FakeClock) -> None:
+    from tests.service.conftest import make_settings
+    from worker.loop import Worker
+
+    settings = make_settings(database_url, retention_days=30)
+    queue = JobQueue(engine, settings, clock=clock)  # the fake clock stands months before now
+    old = queue.cancel(queue.submit("mission", small_request(runs=6)).job.id).id
+    live = queue.submit("mission", small_request(runs=6, seed=2)).job.id
+    worker = Worker(settings)
+    try:
+        worker._claim()
+        assert queue.get(old) is None and queue.get(live) is not None
+        again = queue.cancel(queue.submit("mission", small_request(runs=6, seed=3)).job.id).id
+        worker._claim()  # within the hour: no second pass
+        assert queue.get(again) is not None
+    finally:
+        worker.queue.engine.dispose()
