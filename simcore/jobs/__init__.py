@@ -52,6 +52,7 @@ KIND_MODULES = (
     "simcore.studies.best_start",
     "simcore.studies.year_scan",
     "simcore.studies.groups",
+    "simcore.studies.launch_window",
 )
 
 #: The REST collections jobs are listed in: a mission, or a study over many missions.

@@ -12,7 +12,7 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from simcore.request import MissionRequest
+from simcore.request import HHMM, MissionRequest
 
 #: The σ-shifts α_σ of the study's confidence bands (docs/model.md §4.1, §8).
 SIGMA_SHIFTS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
@@ -39,7 +39,7 @@ def _group_names() -> tuple[str, ...]:
 class StudyOptions(BaseModel):
     """How a study is run; what a kind does not use is ignored (and left out of its identity)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, serialize_by_alias=True)
 
     step_min: int = Field(STEP_MIN, ge=1, le=24 * 60, description="start-time step of the scans, minutes")
     sigma_shifts: list[SigmaShift] = Field(
@@ -52,6 +52,16 @@ class StudyOptions(BaseModel):
         None, ge=1, le=1_000_000, description="Monte Carlo runs per daily case of a group (default: the study's)"
     )
     day_step: int = Field(1, ge=1, le=366, description="scan every day_step-th day of the year")
+    window_from: HHMM | None = Field(
+        None,
+        alias="from",
+        description="first start of a launch window, in the request's clock; null = 2 h before its start",
+    )
+    window_to: HHMM | None = Field(
+        None,
+        alias="to",
+        description="last start of a launch window, in the request's clock; null = 2 h after its start",
+    )
 
 
 class StudyRequest(BaseModel):

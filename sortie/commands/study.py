@@ -1,4 +1,4 @@
-"""``sortie study``: mission-start optimisation, the clear-sky yearly scan and the study groups (docs/model.md §8)."""
+"""``sortie study``: start-time optimisation, launch windows, yearly scans and study groups (docs/model.md §8)."""
 
 from __future__ import annotations
 
@@ -159,6 +159,45 @@ def run_best_start(args: argparse.Namespace) -> int:
     return 0
 
 
+def _launch_window_summary(answer: dict[str, Any]) -> str:
+    lines = [
+        f"{answer['date']}: starts {answer['from']}–{answer['to']} {answer['clock']} every {answer['step_min']} min, "
+        f"P(still flying at {answer['required_duration_min']:g} min)",
+        answer["answer"],
+        "",
+        f"  start ({answer['clock']})   P(success)   95 % band          median flight [min]   runs",
+    ]
+    for s in answer["starts"]:
+        low, high = s["ci95"]
+        lines.append(
+            f"  {s['start_local']}         {100.0 * s['probability']:8.1f} %   "
+            f"[{100.0 * low:5.1f}, {100.0 * high:5.1f}] %   {s['median_flight_time_min']:12.2f}   {s['runs']:8d}"
+        )
+    return "\n".join(lines)
+
+
+def hhmm_arg(text: str) -> str:
+    """``"HH:MM"``, a clock time of the day."""
+    hours, _, minutes = text.partition(":")
+    if not (hours.isdigit() and minutes.isdigit() and len(minutes) == 2 and int(hours) < 24 and int(minutes) < 60):
+        raise argparse.ArgumentTypeError(f"not a clock time HH:MM: {text!r}")
+    return f"{int(hours):02d}:{minutes}"
+
+
+def run_launch_window(args: argparse.Namespace) -> int:
+    overrides = {"monte_carlo": {"runs": args.runs}} if args.runs is not None else None
+    options = {"step_min": args.step_min, "from": args.window_from, "to": args.window_to}
+    answer = _run_study(
+        args,
+        "launch-window",
+        lambda: study_request("launch-window", load_request(args.request, overrides), **options),
+    )
+    if answer is None:
+        return EXIT_INVALID
+    _emit(args, answer, _launch_window_summary(answer))
+    return 0
+
+
 def run_year_scan(args: argparse.Namespace) -> int:
     options = {"step_min": args.step_min, "sigma_shifts": args.sigma_shifts, "day_step": args.day_step}
     answer = _run_study(args, "year-scan", lambda: study_request("year-scan", load_request(args.request), **options))
@@ -235,6 +274,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--runs", type=positive_int, help="override monte_carlo.runs (runs per start)")
     _common(p)
     p.set_defaults(handler=run_best_start)
+
+    p = commands.add_parser(
+        "launch-window",
+        help="P(success) with its 95 % band for every start of a span of the request's day",
+        description="Fly the request's batch at every start from --from to --to every --step-min minutes, "
+        "with common random numbers across starts, and state the best start.",
+    )
+    p.add_argument("request", nargs="?", help="request JSON file, or - for stdin (default: the default case)")
+    p.add_argument("--from", dest="window_from", type=hhmm_arg, help="first start HH:MM (default: 2 h before)")
+    p.add_argument("--to", dest="window_to", type=hhmm_arg, help="last start HH:MM (default: 2 h after)")
+    p.add_argument(
+        "--step-min", type=positive_int, default=STEP_MIN, help=f"start-time step [min] (default {STEP_MIN})"
+    )
+    p.add_argument("--runs", type=positive_int, help="override monte_carlo.runs (runs per start)")
+    _common(p)
+    p.set_defaults(handler=run_launch_window)
 
     p = commands.add_parser(
         "year-scan",

@@ -291,3 +291,23 @@ def test_0003_keeps_missions_and_reverts_without_studies(engine: Engine, setting
     assert view is not None and view.kind == "mission" and view.status is Status.SUCCEEDED
     assert queue.result(mission) == before
     assert queue.list_jobs(("year-scan",))[0] == []
+
+
+def test_launch_window_over_shards_equals_one_process(make_queue: Any, database_url: str) -> None:
+    from simcore.jobs import UnitLimits, run_job
+
+    body = {
+        "kind": "launch-window",
+        "request": small_request(runs=10).model_dump(mode="json"),
+        "options": {"from": "11:00", "to": "12:00", "step_min": 30},
+    }
+    queue = make_queue(shard_runs=4)
+    submitted = submit_study(queue, body)
+    # One unit per (start, run range): 3 starts × 3 shards of at most 4 runs.
+    assert submitted.units_total == 9
+    assert drain_studies(make_settings(database_url, shard_runs=4)) == 9
+    done = queue.get(submitted.id)
+    assert done is not None and done.status is Status.SUCCEEDED
+    expected = run_job("launch-window", study(body), UnitLimits(shard_runs=1000))
+    assert queue.result(submitted.id) == expected
+    assert done.summary["best"] == expected["best"]

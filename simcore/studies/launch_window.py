@@ -1,0 +1,197 @@
+"""Launch windows (docs/model.md §8): P(success) with its 95 % band for every start of a span of the day.
+
+For the request's date, every start from ``from`` to ``to`` every ``step_min`` minutes (clock
+times of the request's clock) flies the request's Monte Carlo batch; each start's probability of
+still flying at ``required_duration_min`` comes with its Wilson interval (docs/model.md §7), and
+the best start — highest probability, then the longer median flight, then the earlier start — is
+stated.
+
+Common random numbers: every start flies the same run indices of the same seed, so run i meets
+the same irradiance draws and the same cloud sequence relative to take-off at every start
+(:mod:`simcore.draws`). Neighbouring starts then differ by the sky of their hour, not by sampling.
+
+Units: one per (start, run range), no larger than the server's shard, so one window spreads over
+every worker. A unit's output is the successes of its runs (JSON) and their flight times (payload).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from simcore.jobs import MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
+from simcore.jobs.mission import samples_of, shard_bounds
+from simcore.mission import RequestError
+from simcore.montecarlo import concatenate, simulate_runs
+from simcore.request import MissionRequest, hhmm_to_hours
+from simcore.statistics import wilson_interval
+from simcore.studies.kinds import StudyKind
+from simcore.studies.request import StudyRequest
+from simcore.studies.start_times import MINUTES_PER_DAY, hhmm
+
+#: Default half-width of the window around the request's start [min].
+HALF_SPAN_MIN = 120
+#: Most starts one window may hold.
+MAX_STARTS = 97
+
+
+def request_clock(request: MissionRequest) -> str:
+    """The clock the request's start is given in (the clock of ``from`` and ``to``)."""
+    return "LST"
+
+
+def request_start(request: MissionRequest) -> str:
+    """The request's start, ``"HH:MM"`` in :func:`request_clock`."""
+    return request.start_time_lst
+
+
+def at_start(request: MissionRequest, start: str) -> MissionRequest:
+    """The request starting at ``start`` (``"HH:MM"`` in the request's clock)."""
+    return request.with_overrides(start_time_lst=start)
+
+
+def start_times(request: MissionRequest) -> dict[str, str]:
+    """The request's start on every clock a result states: ``{"start_lst", "start_local"}``.
+
+    Local time is the solar time of the site until requests carry a time zone.
+    """
+    return {"start_lst": request.start_time_lst, "start_local": request.start_time_lst}
+
+
+def window(study: StudyRequest) -> tuple[str, str, int]:
+    """``(from, to, step_min)`` of the study, defaults resolved (2 h either side of the request's start)."""
+    start_min = round(hhmm_to_hours(request_start(study.request)) * 60.0)
+    options = study.options
+    first = options.window_from or hhmm(max(start_min - HALF_SPAN_MIN, 0))
+    last = options.window_to or hhmm(min(start_min + HALF_SPAN_MIN, MINUTES_PER_DAY - 1))
+    return first, last, options.step_min
+
+
+def window_starts(study: StudyRequest) -> list[str]:
+    """The starts of the window, ``"HH:MM"`` in the request's clock, from ``from`` to ``to`` inclusive."""
+    first, last, step = window(study)
+    first_min, last_min = (round(hhmm_to_hours(t) * 60.0) for t in (first, last))
+    return [hhmm(m) for m in range(first_min, last_min + 1, step)]
+
+
+class LaunchWindow(StudyKind):
+    """``launch-window``: P(success) with its band for each start of the window, best start stated."""
+
+    name = "launch-window"
+    options_used = ("window_from", "window_to", "step_min")
+
+    def options(self, study: StudyRequest) -> dict[str, Any]:
+        first, last, step = window(study)
+        return {"from": first, "to": last, "step_min": step}
+
+    def run_counts(self, study: StudyRequest) -> dict[tuple[str, ...], int]:
+        return {("request", "monte_carlo", "runs"): study.request.monte_carlo.runs}
+
+    def check(self, study: StudyRequest) -> None:
+        super().check(study)
+        first, last, _ = window(study)
+        if hhmm_to_hours(first) > hhmm_to_hours(last):
+            raise RequestError(("options", "to"), f"must not be before from ({first}), got {last}")
+        if len(window_starts(study)) > MAX_STARTS:
+            raise RequestError(("options", "step_min"), f"the window holds more than {MAX_STARTS} starts")
+
+    def units(self, study: StudyRequest, limits: UnitLimits) -> list[Unit]:
+        bounds = shard_bounds(study.request.monte_carlo.runs, limits.shard_runs)
+        return [
+            Unit({"start": start, "first_run": a, "stop_run": b}, runs=b - a)
+            for start in window_starts(study)
+            for a, b in bounds
+        ]
+
+    def compute(
+        self,
+        study: StudyRequest,
+        unit: Mapping[str, Any],
+        progress: Progress | None = None,
+        should_stop: ShouldStop | None = None,
+    ) -> UnitOutput:
+        case = at_start(study.request, unit["start"])
+        samples = simulate_runs(
+            case, int(unit["first_run"]), int(unit["stop_run"]), progress=progress, should_stop=should_stop
+        )
+        successes = int(np.count_nonzero(samples.flight_time_min >= case.required_duration_min))
+        return UnitOutput(dict(unit), {"runs": len(samples), "successes": successes}, samples.to_bytes())
+
+    def merge(self, study: StudyRequest, outputs: Sequence[UnitOutput], context: MergeContext) -> Merged:
+        request = study.request
+        by_start: dict[str, list[UnitOutput]] = {}
+        for output in outputs:
+            by_start.setdefault(output.unit["start"], []).append(output)
+        rows = [start_row(at_start(request, start), parts) for start, parts in by_start.items()]
+        best = best_row(rows)
+        first, last, step = window(study)
+        result = {
+            "kind": self.name,
+            "date": request.date.isoformat(),
+            "clock": request_clock(request),
+            "from": first,
+            "to": last,
+            "step_min": step,
+            "required_duration_min": request.required_duration_min,
+            "seed": request.monte_carlo.seed,
+            "starts": rows,
+            "best": best,
+            "answer": answer_sentence(rows, best, request_clock(request), request.required_duration_min),
+            "request_hash": request.request_hash(),
+        }
+        return Merged(result, summary={"best": best, "answer": result["answer"]})
+
+
+def start_row(case: MissionRequest, outputs: Sequence[UnitOutput]) -> dict[str, Any]:
+    """One start's line of the window: its clock times, P(success), its 95 % band, median flight, runs."""
+    samples = concatenate(samples_of(outputs))
+    ft = samples.flight_time_min
+    runs = len(samples)
+    successes = int(np.count_nonzero(ft >= case.required_duration_min))
+    low, high = wilson_interval(np.array([successes]), runs)
+    return {
+        **start_times(case),
+        "probability": successes / runs,
+        "ci95": [float(low[0]), float(high[0])],
+        "median_flight_time_min": float(np.median(ft)),
+        "runs": runs,
+    }
+
+
+def best_row(rows: Sequence[dict[str, Any]]) -> dict[str, Any] | None:
+    """The start most likely to succeed (ties: the longer median flight, then the earlier start)."""
+    if not rows:
+        return None
+    order = range(len(rows))
+    best = max(order, key=lambda i: (rows[i]["probability"], rows[i]["median_flight_time_min"], -i))
+    return rows[best]
+
+
+def _percent(p: float) -> str:
+    return f"{100.0 * p:.1f} %"
+
+
+def answer_sentence(
+    rows: Sequence[dict[str, Any]], best: dict[str, Any] | None, clock: str, required_duration_min: float
+) -> str:
+    """The window in one sentence: the best start with its band, then the window's first and last starts.
+
+    e.g. ``"Best start 11:30 (LST): 47.6 % [45.4–49.8 %] to fly 40 min; 10:00: 41.2 %, 12:00: 44.0 %"``.
+    """
+    if best is None:
+        return "No start in the window."
+    low, high = best["ci95"]
+    sentence = (
+        f"Best start {best['start_local']} ({clock}): {_percent(best['probability'])} "
+        f"[{100.0 * low:.1f}–{100.0 * high:.1f} %] to fly {required_duration_min:g} min"
+    )
+    others = [row for row in (rows[0], rows[-1]) if row is not best]
+    others = [row for i, row in enumerate(others) if row not in others[:i]]
+    if others:
+        sentence += "; " + ", ".join(f"{row['start_local']}: {_percent(row['probability'])}" for row in others)
+    return sentence
+
+
+KIND = LaunchWindow()
