@@ -3,9 +3,10 @@
 Figures: the full clear-sky yearly scan of the default design (365 days × 15-min starts × 7
 σ-shifts) with the numba kernels already compiled, its simulations and energy steps per second;
 the scan kernel's agreement with the Monte Carlo engine on sample instances; the best-start scan
-of 15 June (clear sky, and with clouds); one daily group at 10,000 runs; with ``--reproduce``,
+of 15 June (clear sky, and with clouds); the launch window of 15 June (17 starts, clouds, two
+worker processes, ``--window-runs`` runs per start); one daily group at 10,000 runs; with ``--reproduce``,
 every group at its default settings (what ``sortie reproduce`` runs), group by group.
-Usage: ``python bench/studies.py [--best-start-runs 1000] [--reproduce]``.
+Usage: ``python bench/studies.py [--best-start-runs 1000] [--window-runs 2000] [--reproduce]``.
 """
 
 from __future__ import annotations
@@ -19,11 +20,13 @@ import sys
 import time
 
 from simcore.energy import ENERGY_STEP_S
+from simcore.jobs import UnitLimits, run_job
 from simcore.montecarlo import setup_for, simulate_runs
 from simcore.request import MissionRequest, hours_to_hhmm
 from simcore.studies.best_start import best_start
 from simcore.studies.clear_sky_scan import fly_clear_sky
 from simcore.studies.groups import GROUP_NAMES, run_group
+from simcore.studies.request import StudyRequest
 from simcore.studies.start_times import dates_of_year
 from simcore.studies.year_scan import SIGMA_SHIFTS, scan_days, scan_request, summarize_year, year_scan
 
@@ -58,6 +61,7 @@ def _agreement(request: MissionRequest) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--best-start-runs", type=int, default=1000)
+    parser.add_argument("--window-runs", type=int, default=2000, help="runs per start of the launch window")
     parser.add_argument("--reproduce", action="store_true", help="also time every group at its default settings")
     args = parser.parse_args()
 
@@ -71,6 +75,8 @@ def main() -> None:
     clear_answer, clear_s = _timed(best_start, clear)
     cloudy = request.with_overrides(date="2026-06-15", monte_carlo={"runs": args.best_start_runs})
     cloudy_answer, cloudy_s = _timed(best_start, cloudy)
+    window = StudyRequest(kind="launch-window", request=cloudy.with_overrides(monte_carlo={"runs": args.window_runs}))
+    window_answer, window_s = _timed(run_job, "launch-window", window, UnitLimits(shard_runs=1000), processes=2)
     group, group_s = _timed(run_group, "cloud-type")
 
     out = {
@@ -101,6 +107,14 @@ def main() -> None:
             "starts": len(cloudy_answer["scan"]),
             "best_start_lst": cloudy_answer["best_start_lst"],
             "success_probability": cloudy_answer["success_probability"],
+        },
+        "launch_window_clouds_15_june": {
+            "seconds": round(window_s, 2),
+            "processes": 2,
+            "starts": len(window_answer["starts"]),
+            "runs_per_start": window_answer["best"]["runs"],
+            "load_average_1m": round(os.getloadavg()[0], 2),
+            "answer": window_answer["answer"],
         },
         "group_cloud_type_10k": {"seconds": round(group_s, 2), "simulations": group["simulations"]},
     }
