@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 
 from simcore import MODEL_VERSION, energy, reference
+from simcore.decision import decision_fields
 from simcore.draws import draw_runs
 from simcore.mission import MissionSetup, prepare
 from simcore.request import MissionRequest
@@ -166,11 +167,13 @@ def summarize(
     ok = int(np.count_nonzero(ft >= required))
     low, high = wilson_interval(np.array([ok]), n)
     setup = setup_for(request)
+    ci95 = (float(low[0]), float(high[0]))
     return MissionResult(
         runs=n,
         censored=int(np.count_nonzero(samples.censored)),
         flight_time_min=flight_time_stats(ft),
-        success=Success(required_duration_min=required, probability=ok / n, ci95=(float(low[0]), float(high[0]))),
+        success=Success(required_duration_min=required, probability=ok / n, ci95=ci95),
+        **decision_fields(ci95, request.required_probability, required),
         survival=survival_curve(ft, request.mission.max_duration_h * 60.0),
         histogram=histogram(ft),
         request=request.model_dump(mode="json"),

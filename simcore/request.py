@@ -47,6 +47,10 @@ def hours_to_hhmm(hours: float) -> str:
     return f"{total // 60:02d}:{total % 60:02d}"
 
 
+#: Fields left out of the canonical form while null, so that requests not using them keep their hash.
+OMITTED_WHEN_NULL: tuple[tuple[str, ...], ...] = (("required_probability",),)
+
+
 class _Block(BaseModel):
     """Base of every request block: unknown fields are errors, values are immutable."""
 
@@ -239,6 +243,12 @@ class MissionRequest(_Block):
     date: dt.date = dt.date(2026, 7, 15)
     start_time_lst: HHMM = "12:00"
     required_duration_min: float = Field(40.0, gt=0.0, le=72 * 60.0)
+    required_probability: float | None = Field(
+        None,
+        gt=0.0,
+        lt=1.0,
+        description="P(success) the operator requires: the result then says go, no-go or uncertain",
+    )
     irradiance: Irradiance = Irradiance()
     clouds: Clouds = Clouds()
     temperature: Temperature = Temperature()
@@ -254,6 +264,12 @@ class MissionRequest(_Block):
     def canonical_json(self) -> str:
         """The request with every default filled in, as sorted compact JSON (label excluded)."""
         payload = self.model_dump(mode="json", exclude={"label"})
+        for *blocks, name in OMITTED_WHEN_NULL:
+            holder = payload
+            for block in blocks:
+                holder = holder[block]
+            if holder[name] is None:
+                del holder[name]
         return json.dumps(payload, sort_keys=True, separators=(",", ":"))
 
     def request_hash(self) -> str:

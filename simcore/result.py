@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from simcore.decision import Decision
+
 
 class _Out(BaseModel):
     model_config = ConfigDict(extra="forbid")
@@ -50,6 +52,10 @@ class MissionResult(_Out):
     censored: int = Field(description="runs still flying at mission.max_duration_h")
     flight_time_min: FlightTimeStats
     success: Success
+    decision: Decision | None = Field(
+        None, description="with required_probability: go, no-go or uncertain, from success.ci95"
+    )
+    decision_reason: str | None = Field(None, description="the decision in words")
     survival: Survival
     histogram: Histogram
     request: dict

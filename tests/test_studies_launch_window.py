@@ -82,7 +82,9 @@ def test_answer_sentence_states_the_best_start_and_the_ends_of_the_window():
     assert answer_sentence(rows, rows[1], "LST", 40.0) == (
         "Best start 11:30 (LST): 47.6 % [45.4–49.8 %] to fly 40 min; 10:00: 41.2 %, 12:00: 44.0 %"
     )
-    assert answer_sentence(rows[:1], rows[0], "LST", 40.0) == "Best start 10:00 (LST): 41.2 % [39.0–43.0 %] to fly 40 min"
+    assert (
+        answer_sentence(rows[:1], rows[0], "LST", 40.0) == "Best start 10:00 (LST): 41.2 % [39.0–43.0 %] to fly 40 min"
+    )
 
 
 def test_command_json_is_the_answer_of_the_study(capsys, tmp_path):
@@ -101,3 +103,15 @@ def test_command_json_is_the_answer_of_the_study(capsys, tmp_path):
     assert out["answer"] in capsys.readouterr().out
     with pytest.raises(SystemExit):
         parser.parse_args(["study", "launch-window", "--from", "25:00"])
+
+
+def test_with_a_required_probability_every_start_has_its_decision():
+    from simcore.decision import decide
+
+    request = SMALL.with_overrides(required_probability=0.3)
+    answer = run_job("launch-window", launch_window(request, step_min=60), UnitLimits(shard_runs=1000))
+    for row in answer["starts"]:
+        assert (row["decision"], row["decision_reason"]) == decide(row["ci95"], 0.3, 40.0)
+    assert answer["decision"] == answer["best"]["decision"] and answer["required_probability"] == 0.3
+    plain = run_job("launch-window", launch_window(step_min=60), UnitLimits(shard_runs=1000))
+    assert plain["decision"] is None and all(row["decision"] is None for row in plain["starts"])

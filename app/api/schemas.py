@@ -8,6 +8,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, Field
 
 from app.queue import JobView
+from simcore.decision import Decision
 from simcore.result import Success
 
 StatusName = Literal["queued", "running", "succeeded", "failed", "cancelled"]
@@ -53,11 +54,16 @@ class MissionStatus(BaseModel):
     success: Success | None = Field(
         description="P(flight time ≥ required duration) with its 95 % interval; null until the mission succeeded"
     )
+    decision: Decision | None = Field(
+        None, description="with required_probability, once succeeded: go, no-go or uncertain"
+    )
+    decision_reason: str | None = Field(None, description="the decision in words")
     links: MissionLinks
 
     @classmethod
     def of(cls, view: JobView) -> MissionStatus:
-        success = (view.summary or {}).get("success")
+        summary = view.summary or {}
+        success = summary.get("success")
         return cls(
             id=view.id,
             status=view.status.value,
@@ -73,6 +79,8 @@ class MissionStatus(BaseModel):
             error=view.error,
             request=view.request,
             success=None if success is None else Success.model_validate(success),
+            decision=summary.get("decision"),
+            decision_reason=summary.get("decision_reason"),
             links=mission_links(view.id),
         )
 
@@ -137,10 +145,16 @@ class StudyStatus(BaseModel):
     finished_at: dt.datetime | None
     error: str | None = Field(description="why the study failed")
     request: dict[str, Any] = Field(description="the study request as stored, every default filled in")
+    answer: str | None = Field(None, description="the study's answer in one sentence, once succeeded (launch windows)")
+    decision: Decision | None = Field(
+        None, description="with required_probability: go, no-go or uncertain at the best start (launch windows)"
+    )
+    decision_reason: str | None = Field(None, description="the decision in words")
     links: StudyLinks
 
     @classmethod
     def of(cls, view: JobView) -> StudyStatus:
+        summary = view.summary or {}
         return cls(
             id=view.id,
             kind=view.kind,
@@ -160,6 +174,9 @@ class StudyStatus(BaseModel):
             finished_at=view.finished_at,
             error=view.error,
             request=view.request,
+            answer=summary.get("answer"),
+            decision=summary.get("decision"),
+            decision_reason=summary.get("decision_reason"),
             links=study_links(view.id),
         )
 

@@ -61,7 +61,12 @@ class MissionKind(JobKind[MissionRequest]):
     def merge(self, request: MissionRequest, outputs: Sequence[UnitOutput], context: MergeContext) -> Merged:
         timings = {"simulate": context.compute_s, "elapsed": context.elapsed_s}
         result = summarize(request, concatenate(samples_of(outputs)), timings_s=timings)
-        return Merged(result.model_dump(mode="json"), summary={"success": result.success.model_dump(mode="json")})
+        summary = {
+            "success": result.success.model_dump(mode="json"),
+            "decision": result.decision,
+            "decision_reason": result.decision_reason,
+        }
+        return Merged(result.model_dump(mode="json"), summary=summary)
 
 
 KIND = MissionKind()

@@ -4,7 +4,8 @@ For the request's date, every start from ``from`` to ``to`` every ``step_min`` m
 times of the request's clock) flies the request's Monte Carlo batch; each start's probability of
 still flying at ``required_duration_min`` comes with its Wilson interval (docs/model.md §7), and
 the best start — highest probability, then the longer median flight, then the earlier start — is
-stated.
+stated. With ``required_probability`` every start, and the window by its best start, is a go,
+no-go or uncertain (:mod:`simcore.decision`).
 
 Common random numbers: every start flies the same run indices of the same seed, so run i meets
 the same irradiance draws and the same cloud sequence relative to take-off at every start
@@ -21,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from simcore.decision import decision_fields
 from simcore.jobs import MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
 from simcore.jobs.mission import samples_of, shard_bounds
 from simcore.mission import RequestError
@@ -135,13 +137,17 @@ class LaunchWindow(StudyKind):
             "to": last,
             "step_min": step,
             "required_duration_min": request.required_duration_min,
+            "required_probability": request.required_probability,
             "seed": request.monte_carlo.seed,
             "starts": rows,
             "best": best,
             "answer": answer_sentence(rows, best, request_clock(request), request.required_duration_min),
+            "decision": None if best is None else best["decision"],
+            "decision_reason": None if best is None else best["decision_reason"],
             "request_hash": request.request_hash(),
         }
-        return Merged(result, summary={"best": best, "answer": result["answer"]})
+        summary = {key: result[key] for key in ("best", "answer", "decision", "decision_reason")}
+        return Merged(result, summary=summary)
 
 
 def start_row(case: MissionRequest, outputs: Sequence[UnitOutput]) -> dict[str, Any]:
@@ -151,12 +157,14 @@ def start_row(case: MissionRequest, outputs: Sequence[UnitOutput]) -> dict[str, 
     runs = len(samples)
     successes = int(np.count_nonzero(ft >= case.required_duration_min))
     low, high = wilson_interval(np.array([successes]), runs)
+    ci95 = [float(low[0]), float(high[0])]
     return {
         **start_times(case),
         "probability": successes / runs,
-        "ci95": [float(low[0]), float(high[0])],
+        "ci95": ci95,
         "median_flight_time_min": float(np.median(ft)),
         "runs": runs,
+        **decision_fields(ci95, case.required_probability, case.required_duration_min),
     }
 
 

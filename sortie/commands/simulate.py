@@ -71,6 +71,7 @@ def render_summary(request: MissionRequest, result: MissionResult) -> str:
         "",
         f"P(still flying at {s.required_duration_min:g} min) = {_percent(s.probability)}   "
         f"(95 % CI {_percent(s.ci95[0])} – {_percent(s.ci95[1])})",
+        *([] if result.decision_reason is None else [result.decision_reason]),
         f"flight time: median {ft.median:.1f} min, quartiles {ft.p25:.1f}–{ft.p75:.1f}, "
         f"5–95 % {ft.p05:.1f}–{ft.p95:.1f}, range {ft.min:.1f}–{ft.max:.1f}",
         "",

@@ -323,3 +323,16 @@ def test_database_is_migrated_on_start(database_url: str) -> None:
 
     assert current_revision(engine) == head_revision()
     engine.dispose()
+
+
+def test_status_and_list_carry_the_go_no_go_decision(client: TestClient, settings: Settings) -> None:
+    mission_id = client.post(MISSIONS, json=body(runs=8, required_probability=0.5)).json()["id"]
+    assert client.get(f"{MISSIONS}/{mission_id}").json()["decision"] is None
+    drain(settings)
+    result = client.get(f"{MISSIONS}/{mission_id}/result").json()
+    done = client.get(f"{MISSIONS}/{mission_id}").json()
+    # Clear sky: every run of the default case flies past 40 min, the interval lies above 50 %.
+    assert result["decision"] == done["decision"] == "go"
+    assert done["decision_reason"] == result["decision_reason"] and done["decision_reason"].startswith("Go: ")
+    (listed,) = client.get(MISSIONS).json()["items"]
+    assert (listed["decision"], listed["decision_reason"]) == (done["decision"], done["decision_reason"])
