@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 
 from simcore import MODEL_VERSION, energy, reference
+from simcore.adaptive import BLOCK_RUNS, runs_needed, unit_record
 from simcore.decision import decision_fields
 from simcore.draws import draw_runs
 from simcore.mission import MissionSetup, prepare
@@ -84,6 +85,14 @@ def concatenate(parts: Sequence[RunSamples]) -> RunSamples:
         flight_time_min=np.concatenate([p.flight_time_min for p in ordered]),
         censored=np.concatenate([p.censored for p in ordered]),
     )
+
+
+def first_runs(parts: Sequence[RunSamples], runs: int) -> RunSamples:
+    """Runs ``0 … runs − 1`` of a batch from its shards (shards past them are left out)."""
+    whole = concatenate([part for part in parts if part.start < runs])
+    if whole.start != 0 or len(whole) < runs:
+        raise ValueError(f"the shards cover runs [{whole.start}, {whole.start + len(whole)}), not [0, {runs})")
+    return RunSamples(0, whole.flight_time_min[:runs], whole.censored[:runs])
 
 
 @lru_cache(maxsize=32)
@@ -159,7 +168,10 @@ def summarize(
     flight profile's (propeller clamps and the like).
     """
     ft = samples.flight_time_min
-    if len(samples) != request.monte_carlo.runs or samples.start != 0:
+    # With a target half-width, runs is a cap the batch may stop short of (simcore.adaptive).
+    cap = request.monte_carlo.runs
+    adaptive = request.monte_carlo.target_halfwidth is not None
+    if samples.start != 0 or not (len(samples) == cap or (adaptive and len(samples) <= cap)):
         raise ValueError(f"samples cover runs [{samples.start}, {samples.start + len(samples)}), "
                          f"the batch has {request.monte_carlo.runs}")  # fmt: skip
     n = ft.size
@@ -185,15 +197,34 @@ def summarize(
     )
 
 
+def _settled_runs(request: MissionRequest, progress: Callable[[int], None] | None, engine: Engine) -> RunSamples:
+    """The runs an adaptive batch takes (:mod:`simcore.adaptive`), simulated block by block until settled."""
+    parts: list[RunSamples] = []
+    records = []
+    cap = request.monte_carlo.runs
+    for start in range(0, cap, BLOCK_RUNS):
+        report = None if progress is None else (lambda n, done=start: progress(done + n))
+        part = simulate_runs(request, start, min(start + BLOCK_RUNS, cap), progress=report, engine=engine)
+        parts.append(part)
+        records.append(unit_record(start, part.flight_time_min >= request.required_duration_min))
+        needed = runs_needed(request, [records])
+        if needed is not None:
+            return first_runs(parts, needed)
+    raise AssertionError("a batch is settled at its cap")
+
+
 def simulate(
     request: MissionRequest,
     progress: Callable[[int], None] | None = None,
     engine: Engine = "fast",
 ) -> MissionResult:
-    """Answer a request: every run of its batch, summarised."""
+    """Answer a request: every run of its batch (or, with a target half-width, those it takes), summarised."""
     t0 = time.perf_counter()
     setup_for(request)
     t1 = time.perf_counter()
-    samples = simulate_runs(request, 0, request.monte_carlo.runs, progress=progress, engine=engine)
+    if request.monte_carlo.target_halfwidth is None:
+        samples = simulate_runs(request, 0, request.monte_carlo.runs, progress=progress, engine=engine)
+    else:
+        samples = _settled_runs(request, progress, engine)
     t2 = time.perf_counter()
     return summarize(request, samples, {"profile": t1 - t0, "simulate": t2 - t1}, engine=engine)

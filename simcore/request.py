@@ -48,7 +48,7 @@ def hours_to_hhmm(hours: float) -> str:
 
 
 #: Fields left out of the canonical form while null, so that requests not using them keep their hash.
-OMITTED_WHEN_NULL: tuple[tuple[str, ...], ...] = (("required_probability",),)
+OMITTED_WHEN_NULL: tuple[tuple[str, ...], ...] = (("required_probability",), ("monte_carlo", "target_halfwidth"))
 
 
 class _Block(BaseModel):
@@ -233,6 +233,12 @@ class Uncertainty(_Block):
 class MonteCarlo(_Block):
     runs: int = Field(10_000, ge=1, le=1_000_000)
     seed: int = Field(1, ge=0, le=2**63 - 1)
+    target_halfwidth: float | None = Field(
+        None,
+        gt=0.0,
+        le=0.5,
+        description="stop once P(success)'s 95 % interval is no wider than ± this (runs is then the cap)",
+    )
 
 
 class MissionRequest(_Block):

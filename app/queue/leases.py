@@ -6,7 +6,9 @@ or whose job was cancelled, can no longer change anything. A stale lease is re-q
 after ``max_attempts`` the job fails with the error stored. A unit's output is written in the
 same transaction as its ``succeeded`` state, and the transaction that completes the last unit
 also merges every unit (the kind's :meth:`~simcore.jobs.JobKind.merge`) into the stored result
-and copies its summary onto the job row (what lists show without reading results).
+and copies its summary onto the job row (what lists show without reading results). A kind whose
+units done so far suffice (:meth:`~simcore.jobs.JobKind.sufficient`, an adaptive sample size) is
+merged in the transaction that completes the unit that settles it, and its other units cancelled.
 """
 
 from __future__ import annotations
@@ -81,9 +83,23 @@ class Leases(QueueBase):
             unfinished = conn.execute(
                 select(func.count()).where(units.c.job_id == lease.job_id, units.c.status != Status.SUCCEEDED)
             ).scalar_one()
-            if unfinished:
+            if unfinished and not self._settled(conn, lease):
                 return Completion.UNIT_DONE
+            if unfinished:
+                cancel_live_units(conn, lease.job_id, now)
             return self._merge(conn, lease, now)
+
+    def _settled(self, conn: Connection, lease: UnitLease) -> bool:
+        """Whether the job's kind says its units done so far suffice (:meth:`~simcore.jobs.JobKind.sufficient`)."""
+        kind = self.kinds[lease.kind]
+        if not kind.stops_early(lease.request):
+            return False
+        results = conn.execute(
+            select(units.c.result)
+            .where(units.c.job_id == lease.job_id, units.c.status == Status.SUCCEEDED)
+            .order_by(units.c.number)
+        ).scalars()
+        return kind.sufficient(lease.request, [result or {} for result in results])
 
     def _merge(self, conn: Connection, lease: UnitLease, now: dt.datetime) -> Completion:
         compute_s, started_at = conn.execute(

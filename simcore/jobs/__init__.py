@@ -7,7 +7,9 @@ kind. What a kind computes lives with the kind, in one module that defines a :cl
 * :meth:`JobKind.units` cuts a request into units: plain JSON, each with its size in runs;
 * :meth:`JobKind.compute` computes one unit (in any process, from the request and the unit alone);
 * :meth:`JobKind.merge` joins the units' outputs into the job's result (the queue calls it in the
-  transaction that completes the last unit).
+  transaction that completes the last unit);
+* :meth:`JobKind.sufficient` may say that the units done so far settle the job (an adaptive
+  sample size): the queue then merges those and cancels the rest.
 
 Units are pure functions of the request and their own JSON (runs keyed by (seed, run index),
 deterministic scan days), so any split, any retry and any worker give the same result.
@@ -141,6 +143,18 @@ class JobKind(ABC, Generic[RequestT]):
         """The request's fields that set a number of Monte Carlo runs, by location (for a server's cap)."""
         return {}
 
+    def stops_early(self, request: RequestT) -> bool:
+        """Whether a prefix of the request's units may suffice (then :meth:`sufficient` is asked)."""
+        return False
+
+    def sufficient(self, request: RequestT, results: Sequence[Mapping[str, Any]]) -> bool:
+        """Whether the units done so far settle the job (``results``: their JSON results, in unit order).
+
+        When true the queue merges the units done and cancels the rest; :meth:`merge` then uses
+        the same units whichever others happened to finish, so the answer does not depend on the split.
+        """
+        return False
+
     @abstractmethod
     def units(self, request: RequestT, limits: UnitLimits) -> list[Unit]:
         """The request cut into units, in merge order."""
@@ -230,11 +244,16 @@ def run_job(
         if progress is not None:
             progress(finished + runs_done, total)
 
+    def settled() -> bool:
+        return kind.stops_early(request) and kind.sufficient(request, [output.result for output in outputs])
+
     if processes <= 1:
         for unit in units:
             outputs.append(kind.compute(request, unit.spec, progress=report))
             finished += unit.runs
             report(0)
+            if settled():
+                break
     else:
         context = multiprocessing.get_context("spawn")
         stored = kind.dump(request)
@@ -246,6 +265,9 @@ def run_job(
                 outputs.append(output)
                 finished += unit.runs
                 report(0)
+                if settled():
+                    pool.shutdown(wait=False, cancel_futures=True)
+                    break
     elapsed = time.perf_counter() - started
     return kind.merge(request, outputs, MergeContext(compute_s=elapsed, elapsed_s=elapsed)).result
 

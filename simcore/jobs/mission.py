@@ -3,7 +3,9 @@
 A shard ``{"first_run": a, "stop_run": b}`` is runs ``a … b − 1`` of the request's batch; its
 output carries their flight times as :meth:`~simcore.montecarlo.RunSamples.to_bytes`. Every run
 draws from streams keyed by (seed, run index), so the merged shards of any split summarise to the
-result of one :func:`simcore.montecarlo.simulate` call (apart from ``timings_s``).
+result of one :func:`simcore.montecarlo.simulate` call (apart from ``timings_s``). With
+``monte_carlo.target_halfwidth`` the batch stops once a prefix of shards settles it
+(:mod:`simcore.adaptive`); the queue then merges that prefix and cancels the rest.
 """
 
 from __future__ import annotations
@@ -11,9 +13,10 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from simcore.adaptive import runs_needed, unit_record
 from simcore.jobs import JobKind, MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
 from simcore.mission import check_request
-from simcore.montecarlo import RunSamples, concatenate, simulate_runs, summarize
+from simcore.montecarlo import RunSamples, first_runs, simulate_runs, summarize
 from simcore.request import MissionRequest
 
 
@@ -56,16 +59,28 @@ class MissionKind(JobKind[MissionRequest]):
         samples = simulate_runs(
             request, int(unit["first_run"]), int(unit["stop_run"]), progress=progress, should_stop=should_stop
         )
-        return UnitOutput(dict(unit), {"runs": len(samples)}, samples.to_bytes())
+        success = samples.flight_time_min >= request.required_duration_min
+        result = {"runs": len(samples), **unit_record(samples.start, success)}
+        return UnitOutput(dict(unit), result, samples.to_bytes())
+
+    def stops_early(self, request: MissionRequest) -> bool:
+        return request.monte_carlo.target_halfwidth is not None
+
+    def sufficient(self, request: MissionRequest, results: Sequence[Mapping[str, Any]]) -> bool:
+        return runs_needed(request, [results]) is not None
 
     def merge(self, request: MissionRequest, outputs: Sequence[UnitOutput], context: MergeContext) -> Merged:
         timings = {"simulate": context.compute_s, "elapsed": context.elapsed_s}
-        result = summarize(request, concatenate(samples_of(outputs)), timings_s=timings)
-        summary = {
-            "success": result.success.model_dump(mode="json"),
-            "decision": result.decision,
-            "decision_reason": result.decision_reason,
-        }
+        runs = request.monte_carlo.runs
+        if self.stops_early(request):
+            needed = runs_needed(request, [[output.result for output in outputs]])
+            if needed is None:
+                raise ValueError("the finished shards do not settle the batch")
+            runs = needed
+        result = summarize(request, first_runs(samples_of(outputs), runs), timings_s=timings)
+        summary: dict[str, Any] = {"success": result.success.model_dump(mode="json")}
+        if result.decision is not None:
+            summary.update(decision=result.decision, decision_reason=result.decision_reason)
         return Merged(result.model_dump(mode="json"), summary=summary)
 
 

@@ -13,6 +13,8 @@ the same irradiance draws and the same cloud sequence relative to take-off at ev
 
 Units: one per (start, run range), no larger than the server's shard, so one window spreads over
 every worker. A unit's output is the successes of its runs (JSON) and their flight times (payload).
+With ``monte_carlo.target_halfwidth`` every start takes the same runs: the window stops at the
+first block boundary where every start is settled (:mod:`simcore.adaptive`).
 """
 
 from __future__ import annotations
@@ -22,11 +24,12 @@ from typing import Any
 
 import numpy as np
 
+from simcore.adaptive import runs_needed, unit_record
 from simcore.decision import decision_fields
 from simcore.jobs import MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
 from simcore.jobs.mission import samples_of, shard_bounds
 from simcore.mission import RequestError
-from simcore.montecarlo import concatenate, simulate_runs
+from simcore.montecarlo import first_runs, simulate_runs
 from simcore.request import MissionRequest, hhmm_to_hours
 from simcore.statistics import wilson_interval
 from simcore.studies.kinds import StudyKind
@@ -101,10 +104,12 @@ class LaunchWindow(StudyKind):
 
     def units(self, study: StudyRequest, limits: UnitLimits) -> list[Unit]:
         bounds = shard_bounds(study.request.monte_carlo.runs, limits.shard_runs)
+        # Run range by run range, so the first runs of every start come first (an adaptive window
+        # stops once they settle every start).
         return [
             Unit({"start": start, "first_run": a, "stop_run": b}, runs=b - a)
-            for start in window_starts(study)
             for a, b in bounds
+            for start in window_starts(study)
         ]
 
     def compute(
@@ -118,15 +123,39 @@ class LaunchWindow(StudyKind):
         samples = simulate_runs(
             case, int(unit["first_run"]), int(unit["stop_run"]), progress=progress, should_stop=should_stop
         )
-        successes = int(np.count_nonzero(samples.flight_time_min >= case.required_duration_min))
-        return UnitOutput(dict(unit), {"runs": len(samples), "successes": successes}, samples.to_bytes())
+        success = samples.flight_time_min >= case.required_duration_min
+        result = {
+            "start": unit["start"],
+            "runs": len(samples),
+            "successes": int(np.count_nonzero(success)),
+            **unit_record(samples.start, success),
+        }
+        return UnitOutput(dict(unit), result, samples.to_bytes())
+
+    def stops_early(self, study: StudyRequest) -> bool:
+        return study.request.monte_carlo.target_halfwidth is not None
+
+    def sufficient(self, study: StudyRequest, results: Sequence[Mapping[str, Any]]) -> bool:
+        return self.runs_taken(study, results) is not None
+
+    def runs_taken(self, study: StudyRequest, results: Sequence[Mapping[str, Any]]) -> int | None:
+        """The runs every start takes, judged on the units' results; ``None`` until they settle every start."""
+        if not self.stops_early(study):
+            return study.request.monte_carlo.runs
+        by_start: dict[str, list[Mapping[str, Any]]] = {start: [] for start in window_starts(study)}
+        for result in results:
+            by_start[result["start"]].append(result)
+        return runs_needed(study.request, list(by_start.values()))
 
     def merge(self, study: StudyRequest, outputs: Sequence[UnitOutput], context: MergeContext) -> Merged:
         request = study.request
-        by_start: dict[str, list[UnitOutput]] = {}
+        runs = self.runs_taken(study, [output.result for output in outputs])
+        if runs is None:
+            raise ValueError("the finished units do not settle every start")
+        by_start: dict[str, list[UnitOutput]] = {start: [] for start in window_starts(study)}
         for output in outputs:
-            by_start.setdefault(output.unit["start"], []).append(output)
-        rows = [start_row(at_start(request, start), parts) for start, parts in by_start.items()]
+            by_start[output.unit["start"]].append(output)
+        rows = [start_row(at_start(request, start), parts, runs) for start, parts in by_start.items()]
         best = best_row(rows)
         first, last, step = window(study)
         result = {
@@ -150,11 +179,10 @@ class LaunchWindow(StudyKind):
         return Merged(result, summary=summary)
 
 
-def start_row(case: MissionRequest, outputs: Sequence[UnitOutput]) -> dict[str, Any]:
-    """One start's line of the window: its clock times, P(success), its 95 % band, median flight, runs."""
-    samples = concatenate(samples_of(outputs))
+def start_row(case: MissionRequest, outputs: Sequence[UnitOutput], runs: int) -> dict[str, Any]:
+    """One start's line of the window from its first ``runs`` runs: clock times, P(success), band, median flight."""
+    samples = first_runs(samples_of(outputs), runs)
     ft = samples.flight_time_min
-    runs = len(samples)
     successes = int(np.count_nonzero(ft >= case.required_duration_min))
     low, high = wilson_interval(np.array([successes]), runs)
     ci95 = [float(low[0]), float(high[0])]
