@@ -4,9 +4,11 @@ Figures: the full clear-sky yearly scan of the default design (365 days × 15-mi
 σ-shifts) with the numba kernels already compiled, its simulations and energy steps per second;
 the scan kernel's agreement with the Monte Carlo engine on sample instances; the best-start scan
 of 15 June (clear sky, and with clouds); the launch window of 15 June (17 starts, clouds, two
-worker processes, ``--window-runs`` runs per start); one daily group at 10,000 runs; with ``--reproduce``,
+worker processes, the server's default shard of 2,000 runs, at most ``--window-runs`` runs per
+start until P(success) is known to ± ``--window-halfwidth``); one daily group at 10,000 runs; with ``--reproduce``,
 every group at its default settings (what ``sortie reproduce`` runs), group by group.
-Usage: ``python bench/studies.py [--best-start-runs 1000] [--window-runs 2000] [--reproduce]``.
+Usage: ``python bench/studies.py [--best-start-runs 1000] [--window-runs 10000] [--window-halfwidth 0.03]
+[--reproduce]``.
 """
 
 from __future__ import annotations
@@ -61,7 +63,8 @@ def _agreement(request: MissionRequest) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--best-start-runs", type=int, default=1000)
-    parser.add_argument("--window-runs", type=int, default=2000, help="runs per start of the launch window")
+    parser.add_argument("--window-runs", type=int, default=10_000, help="most runs per start of the launch window")
+    parser.add_argument("--window-halfwidth", type=float, default=0.03, help="target half-width of its intervals")
     parser.add_argument("--reproduce", action="store_true", help="also time every group at its default settings")
     args = parser.parse_args()
 
@@ -75,8 +78,9 @@ def main() -> None:
     clear_answer, clear_s = _timed(best_start, clear)
     cloudy = request.with_overrides(date="2026-06-15", monte_carlo={"runs": args.best_start_runs})
     cloudy_answer, cloudy_s = _timed(best_start, cloudy)
-    window = StudyRequest(kind="launch-window", request=cloudy.with_overrides(monte_carlo={"runs": args.window_runs}))
-    window_answer, window_s = _timed(run_job, "launch-window", window, UnitLimits(shard_runs=1000), processes=2)
+    sample_size = {"runs": args.window_runs, "target_halfwidth": args.window_halfwidth}
+    window = StudyRequest(kind="launch-window", request=cloudy.with_overrides(monte_carlo=sample_size))
+    window_answer, window_s = _timed(run_job, "launch-window", window, UnitLimits(shard_runs=2000), processes=2)
     group, group_s = _timed(run_group, "cloud-type")
 
     out = {
