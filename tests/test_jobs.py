@@ -20,9 +20,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 def test_every_kind_is_registered_once_with_its_family() -> None:
     kinds = registry()
-    assert list(kinds) == ["mission", "best-start", "year-scan", "group", "launch-window"]
+    assert list(kinds) == ["mission", "best-start", "year-scan", "group", "launch-window", "min-design"]
     assert kinds.of_family("mission") == ("mission",)
-    assert kinds.of_family("study") == ("best-start", "year-scan", "group", "launch-window")
+    assert kinds.of_family("study") == ("best-start", "year-scan", "group", "launch-window", "min-design")
     with pytest.raises(UnknownKind, match="unknown job kind 'monthly'; known: mission"):
         kinds["monthly"]
     assert "monthly" not in kinds

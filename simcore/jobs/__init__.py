@@ -55,6 +55,7 @@ KIND_MODULES = (
     "simcore.studies.year_scan",
     "simcore.studies.groups",
     "simcore.studies.launch_window",
+    "simcore.studies.min_design",
 )
 
 #: The REST collections jobs are listed in: a mission, or a study over many missions.

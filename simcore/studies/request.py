@@ -8,7 +8,7 @@ compares — holds those alone, every default filled in.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
@@ -20,6 +20,9 @@ SIGMA_SHIFTS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
 SIGMA_SHIFT_MIN, SIGMA_SHIFT_MAX = -5.0, 5.0
 #: Default start-time step of the scans [min] (docs/model.md §8: every 15 min from sunrise to sunset).
 STEP_MIN = 15
+
+#: The design parameters an inverse design solves for.
+DesignParameter = Literal["solar_coverage", "battery_capacity_ah"]
 
 SigmaShift = Annotated[float, Field(ge=SIGMA_SHIFT_MIN, le=SIGMA_SHIFT_MAX)]
 
@@ -62,6 +65,16 @@ class StudyOptions(BaseModel):
         alias="to",
         description="last start of a launch window, in the request's clock; null = 2 h after its start",
     )
+    parameter: DesignParameter = Field(
+        "solar_coverage", description="the design parameter an inverse design (min-design) solves for"
+    )
+    design_grid: list[float] | None = Field(
+        None,
+        min_length=2,
+        max_length=50,
+        description="candidate values of the parameter; null = 0 … 1 by 0.1 (coverage), 1 … 10 Ah (battery)",
+    )
+    bisection_steps: int = Field(7, ge=0, le=20, description="halvings of the grid's span by the bisection")
 
 
 class StudyRequest(BaseModel):

@@ -198,6 +198,41 @@ def run_launch_window(args: argparse.Namespace) -> int:
     return 0
 
 
+def _min_design_summary(answer: dict[str, Any]) -> str:
+    parameter = answer["parameter"]
+    lines = [answer["answer"], f"resolution {answer['resolution']:.4g}", "", f"  {parameter:>19}   P(success)"]
+    for row in answer["curve"]:
+        lines.append(f"  {row[parameter]:19.4g}   {100.0 * row['probability']:8.1f} %")
+    return "\n".join(lines)
+
+
+def probability_arg(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from err
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"must be a probability strictly between 0 and 1, got {text}")
+    return value
+
+
+def run_min_design(args: argparse.Namespace) -> int:
+    overrides = {"monte_carlo": {"runs": args.runs}} if args.runs is not None else None
+    options = {"parameter": args.parameter, "bisection_steps": args.bisection_steps}
+
+    def study_of() -> StudyRequest:
+        request = load_request(args.request, overrides)
+        if args.required_probability is not None:
+            request = request.with_overrides(required_probability=args.required_probability)
+        return study_request("min-design", request, **options)
+
+    answer = _run_study(args, "min-design", study_of)
+    if answer is None:
+        return EXIT_INVALID
+    _emit(args, answer, _min_design_summary(answer))
+    return 0
+
+
 def run_year_scan(args: argparse.Namespace) -> int:
     options = {"step_min": args.step_min, "sigma_shifts": args.sigma_shifts, "day_step": args.day_step}
     answer = _run_study(args, "year-scan", lambda: study_request("year-scan", load_request(args.request), **options))
@@ -290,6 +325,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--runs", type=positive_int, help="override monte_carlo.runs (runs per start)")
     _common(p)
     p.set_defaults(handler=run_launch_window)
+
+    p = commands.add_parser(
+        "min-design",
+        help="the least solar coverage or battery capacity for which P(success) >= required_probability",
+        description="Fly a grid of values of the design parameter (the curve) and bisect its span, with common "
+        "random numbers across values: the least value reaching the required probability.",
+    )
+    p.add_argument("request", nargs="?", help="request JSON file, or - for stdin (default: the default case)")
+    p.add_argument("--parameter", choices=("solar_coverage", "battery_capacity_ah"), default="solar_coverage")
+    p.add_argument("--required-probability", type=probability_arg, help="override the request's required_probability")
+    p.add_argument("--bisection-steps", type=int, default=7, help="halvings of the grid's span (default 7)")
+    p.add_argument("--runs", type=positive_int, help="override monte_carlo.runs (runs per value)")
+    _common(p)
+    p.set_defaults(handler=run_min_design)
 
     p = commands.add_parser(
         "year-scan",

@@ -311,3 +311,24 @@ def test_launch_window_over_shards_equals_one_process(make_queue: Any, database_
     expected = run_job("launch-window", study(body), UnitLimits(shard_runs=1000))
     assert queue.result(submitted.id) == expected
     assert done.summary["best"] == expected["best"]
+
+
+def test_min_design_through_the_api_equals_one_process(client: TestClient, settings: Settings) -> None:
+    from simcore.jobs import UnitLimits, run_job
+
+    request = small_request(runs=6, clouds={"enabled": True}, required_probability=0.5)
+    body = {
+        "kind": "min-design",
+        "request": request.model_dump(mode="json"),
+        "options": {"design_grid": [0.2, 0.4], "bisection_steps": 2},
+    }
+    refused = client.post("/api/v1/studies", json={**body, "request": small_request(runs=6).model_dump(mode="json")})
+    assert refused.status_code == 422
+    assert ["body", "request", "required_probability"] in [e["loc"] for e in refused.json()["detail"]]
+    accepted = client.post("/api/v1/studies", json=body).json()
+    assert drain_studies(settings) == 3  # two grid values and the bisection
+    result = client.get(accepted["links"]["result"]).json()
+    assert result == run_job("min-design", study(body), UnitLimits(shard_runs=1000))
+    assert "solar_coverage" in result and len(result["curve"]) == 2
+    state = client.get(accepted["links"]["self"]).json()
+    assert state["answer"] == result["answer"]
