@@ -115,3 +115,21 @@ def test_with_a_required_probability_every_start_has_its_decision():
     assert answer["decision"] == answer["best"]["decision"] and answer["required_probability"] == 0.3
     plain = run_job("launch-window", launch_window(step_min=60), UnitLimits(shard_runs=1000))
     assert plain["decision"] is None and all(row["decision"] is None for row in plain["starts"])
+
+
+def test_figure_is_p_with_its_band_against_the_start_and_the_required_line():
+    from simcore.studies.figures import study_figures
+
+    request = SMALL.with_overrides(required_probability=0.3)
+    answer = run_job("launch-window", launch_window(request, step_min=60), UnitLimits(shard_runs=1000))
+    ((figure_id, figure),) = ((f["id"], f["figure"]) for f in study_figures(answer))
+    assert figure_id == "launch-window"
+    upper, lower, p = figure["data"]
+    starts = [row["start_local"] for row in answer["starts"]]
+    assert p["x"] == starts and p["y"] == [row["probability"] for row in answer["starts"]]
+    assert lower["y"] == [row["ci95"][0] for row in answer["starts"]]
+    assert upper["y"] == [row["ci95"][1] for row in answer["starts"]]
+    assert figure["layout"]["yaxis"]["tickformat"].endswith("%")
+    required, best = figure["layout"]["shapes"]
+    assert required["y0"] == required["y1"] == 0.3
+    assert best["x0"] == answer["best"]["start_local"]

@@ -359,6 +359,11 @@ def answer_figures(answer: dict[str, Any]) -> list[tuple[str, go.Figure]]:
         return group_figures(answer)
     if answer["kind"] == "year-scan":
         return year_figures(answer)
+    if answer["kind"] in ("launch-window", "min-design"):
+        from simcore.studies.decision_figures import launch_window_figure, min_design_figure
+
+        figure = launch_window_figure if answer["kind"] == "launch-window" else min_design_figure
+        return [(answer["kind"], figure(answer))]
     return [("best-start", best_start_figure(answer)), ("best-start-flight-time", best_start_flight_figure(answer))]
 
 

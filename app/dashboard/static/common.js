@@ -522,3 +522,9 @@ export function element(tag, attributes = {}, ...children) {
   }
   return node;
 }
+
+/** The go/no-go badge of a decision ("go", "no-go", "uncertain"), its reason as the tooltip; null without one. */
+export function decisionBadge(decision, reason) {
+  if (!decision) return null;
+  return element("span", { class: `badge decision decision-${decision}`, title: reason || "", text: decision });
+}

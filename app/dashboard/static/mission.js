@@ -4,6 +4,7 @@ import {
   PLOT_CONFIG,
   api,
   baseLayout,
+  decisionBadge,
   element,
   failureText,
   flatten,
@@ -44,6 +45,7 @@ function describeStatus(mission) {
     case "queued":
       return "Queued: waiting for a worker.";
     case "running":
+      if (done === 0) return "Running: computing the flight profile…";
       return `Running: ${formatInteger(done)} of ${formatInteger(total)} runs (${Math.floor(fraction * 100)} %).`;
     case "succeeded": {
       const took = mission.started_at && mission.finished_at
@@ -74,6 +76,16 @@ function showStatus(mission) {
   progressBar.value = mission.progress.runs_done;
   progressText.textContent = `${formatInteger(mission.progress.runs_done)} / ${formatInteger(mission.progress.runs_total)} runs`;
   cancelButton.hidden = !live;
+  showDecision(mission);
+}
+
+/** The go/no-go badge beside the status, and its reason in words under the status line. */
+function showDecision(mission) {
+  const badge = decisionBadge(mission.decision, mission.decision_reason);
+  document.getElementById("mission-decision").replaceChildren(...(badge ? [badge] : []));
+  const reason = document.getElementById("decision-reason");
+  reason.textContent = mission.decision_reason || "";
+  reason.hidden = !mission.decision_reason;
 }
 
 let doing = "load the mission";
@@ -292,6 +304,26 @@ function showResult(result) {
     root.dataset.plotted = "true";
   });
 }
+
+// The launch window of this very mission: the same request, every start 2 h either side of its own.
+let missionRequest = null;
+const launchWindow = document.getElementById("launch-window");
+launchWindow.addEventListener("click", async () => {
+  const note = document.getElementById("launch-window-status");
+  launchWindow.disabled = true;
+  note.textContent = "Starting the launch window…";
+  try {
+    if (missionRequest === null) missionRequest = (await api(missionPath(id))).data.request;
+    const { data } = await api("/api/v1/studies", {
+      method: "POST",
+      body: { kind: "launch-window", request: missionRequest },
+    });
+    window.location.assign(data.links.page);
+  } catch (error) {
+    note.textContent = failureText("start the launch window", error, null);
+    launchWindow.disabled = false;
+  }
+});
 
 const follower = poll(step, {
   onError: (error, retryMs) => {

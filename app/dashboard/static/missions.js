@@ -4,6 +4,7 @@ import {
   JobPages,
   LIVE,
   api,
+  decisionBadge,
   element,
   failureText,
   formatInteger,
@@ -88,6 +89,8 @@ function updateRow(entry, mission) {
       element("strong", { text: formatPercent(success.probability) }),
       element("span", { class: "muted", text: ` ≥ ${formatMinutes(success.required_duration_min)} min` }),
     );
+    const badge = decisionBadge(mission.decision, mission.decision_reason);
+    if (badge) cells.success.append(" ", badge);
   } else {
     cells.success.textContent = mission.status === "failed" && mission.error ? mission.error : "–";
   }

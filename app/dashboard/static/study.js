@@ -4,6 +4,7 @@ import {
   LIVE,
   PLOT_CONFIG,
   api,
+  decisionBadge,
   element,
   failureText,
   formatInteger,
@@ -84,6 +85,19 @@ function show(study) {
   else if (study.status === "cancelled") statusLine.textContent = "The study was cancelled.";
   else if (LIVE.has(study.status)) statusLine.textContent = `The study is ${study.status}.`;
   else statusLine.textContent = "The study is done.";
+  showAnswer(study);
+}
+
+/** The study's answer in one sentence (launch windows, inverse designs) and its go/no-go, above the figures. */
+function showAnswer(study) {
+  const answer = document.getElementById("study-answer");
+  answer.textContent = study.answer || "";
+  answer.hidden = !study.answer;
+  const badge = decisionBadge(study.decision, study.decision_reason);
+  document.getElementById("study-decision").replaceChildren(...(badge ? [badge] : []));
+  const reason = document.getElementById("decision-reason");
+  reason.textContent = study.decision_reason || "";
+  reason.hidden = !study.decision_reason;
 }
 
 async function step() {

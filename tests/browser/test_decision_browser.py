@@ -1,0 +1,55 @@
+"""The launch decision in a real browser: a new mission, its go/no-go badge, its launch window's answer."""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import pytest
+
+from tests.browser.test_dashboard_browser import plot_data
+
+pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
+
+
+@pytest.mark.parametrize("width", [1280, 390])
+def test_new_mission_then_its_launch_window_states_the_best_start(server: Any, new_page: Any, width: int) -> None:
+    page = new_page(server)
+    page.set_viewport_size({"width": width, "height": 900})
+    page.goto("/")
+    page.fill("#f-label", f"launch decision at {width} px")
+    page.fill("#f-required_probability", "0.2")
+    page.fill("#f-monte_carlo-runs", "40")
+    page.click("#submit-mission")
+    page.wait_for_url(re.compile(r"/missions/[A-Za-z0-9_-]+$"))
+    mission_id = page.url.rsplit("/", 1)[1]
+    server.wait_for_status(mission_id, {"succeeded"})
+    mission = server.mission(mission_id)
+    assert mission["request"]["required_probability"] == 0.2
+
+    # The go/no-go badge with its reason in words, on the mission page and in the list.
+    badge = page.locator("#mission-decision .badge")
+    badge.wait_for(timeout=30_000)
+    assert badge.inner_text() == mission["decision"]
+    assert page.locator("#decision-reason").inner_text() == mission["decision_reason"]
+    page.goto("/missions")
+    row_badge = page.locator(f"tr:has(a[href='/missions/{mission_id}']) .badge.decision")
+    row_badge.wait_for(timeout=30_000)
+    assert row_badge.inner_text() == mission["decision"]
+
+    page.goto(f"/missions/{mission_id}")
+    page.click("#launch-window")
+    page.wait_for_url(re.compile(r"/studies/[A-Za-z0-9_-]+$"))
+    page.wait_for_selector("#study[data-drawn=true]", timeout=120_000)
+    study_id = page.url.rsplit("/", 1)[1]
+    study = server.http.get(f"/api/v1/studies/{study_id}").json()
+    assert study["kind"] == "launch-window" and study["request"]["request"] == mission["request"]
+    result = server.http.get(f"/api/v1/studies/{study_id}/result").json()
+    sentence = page.locator("#study-answer").inner_text()
+    assert sentence == result["answer"] and sentence.startswith(f"Best start {result['best']['start_local']} (LST): ")
+    assert page.locator("#study-decision .badge").inner_text() == result["decision"]
+    # One chart: the band and P(success) against the start times of the window.
+    traces = plot_data(page, "#figure-launch-window")
+    assert traces[-1]["x"] == [row["start_local"] for row in result["starts"]]
+    assert traces[-1]["y"] == [row["probability"] for row in result["starts"]]
+    assert page.evaluate("() => document.documentElement.scrollWidth") <= width
