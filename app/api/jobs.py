@@ -81,15 +81,24 @@ def cancel(job: JobType, queue: JobQueue, job_id: str) -> JobView:
 
 
 def page(
-    job: JobType, queue: JobQueue, status_filter: str | None, limit: int, cursor: str | None
+    job: JobType,
+    queue: JobQueue,
+    status_filter: str | None,
+    limit: int,
+    cursor: str | None,
+    **filters: str | None,
 ) -> tuple[Sequence[JobView], str | None]:
-    """Jobs of this family newest first, and the next page's cursor; a bad cursor is a 422 on ``cursor``."""
+    """Jobs of this family newest first, and the next page's cursor; a bad cursor is a 422 on ``cursor``.
+
+    ``filters``: ``label`` and ``request_hash`` to match exactly (``None``: any).
+    """
     try:
         return queue.list_jobs(
             queue.kinds.of_family(job.family),
             Status(status_filter) if status_filter else None,
             limit=limit,
             cursor=cursor,
+            **filters,
         )
     except InvalidCursor as err:
         raise RequestValidationError(

@@ -18,11 +18,14 @@ class MissionLinks(BaseModel):
     self: str
     result: str
     samples: str
+    page: str = Field(description="the dashboard page of the mission")
 
 
 def mission_links(mission_id: str) -> MissionLinks:
     base = f"/api/v1/missions/{mission_id}"
-    return MissionLinks(self=base, result=f"{base}/result", samples=f"{base}/samples.csv")
+    return MissionLinks(
+        self=base, result=f"{base}/result", samples=f"{base}/samples.csv", page=f"/missions/{mission_id}"
+    )
 
 
 class MissionAccepted(BaseModel):

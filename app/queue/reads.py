@@ -98,8 +98,13 @@ class Reads(QueueBase):
         status: Status | None = None,
         limit: int = 50,
         cursor: str | None = None,
+        label: str | None = None,
+        request_hash: str | None = None,
     ) -> tuple[list[JobView], str | None]:
-        """Jobs of ``kinds`` newest first; the second value is the cursor of the next page (``None``: last page)."""
+        """Jobs of ``kinds`` newest first; the second value is the cursor of the next page (``None``: last page).
+
+        ``label`` and ``request_hash``, when given, must match exactly.
+        """
         query = (
             _JOBS.where(jobs.c.kind.in_(list(kinds)))
             .order_by(jobs.c.created_at.desc(), jobs.c.id.desc())
@@ -107,6 +112,10 @@ class Reads(QueueBase):
         )
         if status is not None:
             query = query.where(jobs.c.status == status)
+        if label is not None:
+            query = query.where(jobs.c.label == label)
+        if request_hash is not None:
+            query = query.where(jobs.c.request_hash == request_hash)
         if cursor is not None:
             created_at, job_id = decode_cursor(cursor)
             query = query.where(

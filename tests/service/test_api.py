@@ -35,6 +35,7 @@ def test_submit_answers_202_with_location_and_links(client: TestClient) -> None:
         "self": f"{MISSIONS}/{data['id']}",
         "result": f"{MISSIONS}/{data['id']}/result",
         "samples": f"{MISSIONS}/{data['id']}/samples.csv",
+        "page": f"/missions/{data['id']}",
     }
 
 

@@ -15,12 +15,17 @@ router = APIRouter(tags=["health"])
 log = logging.getLogger(__name__)
 
 
-@router.get("/healthz", response_model=Health)
+@router.get("/healthz", response_model=Health, operation_id="health.live")
 def healthz() -> Health:
     return Health(status="ok")
 
 
-@router.get("/readyz", response_model=Readiness, responses={503: {"model": Readiness, "description": "not ready"}})
+@router.get(
+    "/readyz",
+    response_model=Readiness,
+    responses={503: {"model": Readiness, "description": "not ready"}},
+    operation_id="health.ready",
+)
 def readyz(queue: QueueDep, settings: SettingsDep, response: Response) -> Readiness:
     """Ready when the database answers, its schema is at the newest migration, and a worker heartbeat is recent."""
     checks = {"database": False, "migrations": False, "workers": False}

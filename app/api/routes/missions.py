@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import asyncio
+import time
 from collections.abc import Iterator
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Response, status
+from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import StreamingResponse
 
 from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
+from app.api.freshness import immutable_json, retry_after
 from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
+from app.models import LIVE
 from simcore.jobs.mission import samples_of
 from simcore.montecarlo import RunSamples
 from simcore.request import MissionRequest
@@ -24,6 +28,9 @@ _NOT_FINISHED: dict[int | str, dict[str, Any]] = {
     409: {"model": Problem, "description": "the mission has not succeeded (yet)"}
 }
 _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "description": "API key missing or wrong"}}
+#: Longest ``?wait=`` of a status read [s], and how often a waiting read looks again.
+MAX_WAIT_S = 60
+WAIT_POLL_S = 0.25
 
 
 @router.post(
@@ -31,6 +38,7 @@ _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "descr
     status_code=status.HTTP_202_ACCEPTED,
     response_model=MissionAccepted,
     dependencies=[WriteAccess],
+    operation_id="missions.submit",
     responses={
         200: {"model": MissionAccepted, "description": "an identical request has already succeeded"},
         400: {"model": Problem, "description": "the body cannot be decoded"},
@@ -45,35 +53,64 @@ def submit_mission(
     mission = jobs.submit(queue, settings, "mission", request, response)
     links = mission_links(mission.id)
     response.headers["Location"] = links.self
+    retry_after(response, mission.status)
     return MissionAccepted(id=mission.id, status=mission.status.value, links=links)
 
 
-@router.get("", response_model=MissionPage)
+@router.get("", response_model=MissionPage, operation_id="missions.list")
 def list_missions(
     queue: QueueDep,
     status_filter: Annotated[StatusName | None, Query(alias="status")] = None,
+    label: Annotated[str | None, Query(max_length=500, description="only missions with exactly this label")] = None,
+    request_hash: Annotated[
+        str | None, Query(max_length=100, description="only missions of this request (its sha256:… hash)")
+    ] = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
     cursor: Annotated[str | None, Query(max_length=200)] = None,
 ) -> MissionPage:
     """Missions, newest first; follow ``next_cursor`` for older ones."""
-    views, next_cursor = jobs.page(jobs.MISSION, queue, status_filter, limit, cursor)
+    views, next_cursor = jobs.page(
+        jobs.MISSION, queue, status_filter, limit, cursor, label=label, request_hash=request_hash
+    )
     return MissionPage(items=[MissionStatus.of(v) for v in views], next_cursor=next_cursor)
 
 
-@router.get("/{mission_id}", response_model=MissionStatus, responses=_NOT_FOUND)
-async def get_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
-    """Status, progress (runs done of total), timestamps, error, request and success summary of a mission."""
+@router.get("/{mission_id}", response_model=MissionStatus, responses=_NOT_FOUND, operation_id="missions.get")
+async def get_mission(
+    mission_id: str,
+    queue: QueueDep,
+    response: Response,
+    wait: Annotated[
+        float,
+        Query(ge=0, le=MAX_WAIT_S, description="seconds to wait for a queued or running mission to finish"),
+    ] = 0,
+) -> MissionStatus:
+    """Status, progress (runs done of total), timestamps, error, request and success summary of a mission.
+
+    With ``?wait=`` the answer comes once the mission has finished, or after that many seconds.
+    """
     # The most frequent request (clients poll it): the database read is the only step that
-    # leaves the event loop; checking the response model stays on it.
-    view = await run_in_threadpool(queue.get, mission_id)
-    return MissionStatus.of(jobs.found(jobs.MISSION, queue, view, mission_id))
+    # leaves the event loop; checking the response model and waiting stay on it.
+    deadline = time.monotonic() + wait
+    view = jobs.found(jobs.MISSION, queue, await run_in_threadpool(queue.get, mission_id), mission_id)
+    while view.status in LIVE and time.monotonic() < deadline:
+        await asyncio.sleep(min(WAIT_POLL_S, max(0.0, deadline - time.monotonic())))
+        view = jobs.found(jobs.MISSION, queue, await run_in_threadpool(queue.get, mission_id), mission_id)
+    retry_after(response, view.status)
+    return MissionStatus.of(view)
 
 
-@router.get("/{mission_id}/result", response_model=MissionResult, responses={**_NOT_FOUND, **_NOT_FINISHED})
-def get_result(mission_id: str, queue: QueueDep) -> MissionResult:
-    """The merged MissionResult; 409 until the mission has succeeded."""
+@router.get(
+    "/{mission_id}/result",
+    response_model=MissionResult,
+    responses={**_NOT_FOUND, **_NOT_FINISHED, 304: {"description": "the result held (If-None-Match) is current"}},
+    operation_id="missions.result",
+)
+def get_result(mission_id: str, queue: QueueDep, request: Request) -> Response:
+    """The merged MissionResult (immutable, with an ETag); 409 until the mission has succeeded."""
     jobs.succeeded(jobs.MISSION, queue, mission_id)
-    return MissionResult.model_validate(queue.result(mission_id))
+    result = MissionResult.model_validate(queue.result(mission_id))
+    return immutable_json(request, mission_id, result.model_dump(mode="json"))
 
 
 def _csv(parts: list[RunSamples]) -> Iterator[str]:
@@ -95,6 +132,7 @@ def _csv(parts: list[RunSamples]) -> Iterator[str]:
         **_NOT_FOUND,
         **_NOT_FINISHED,
     },
+    operation_id="missions.samples",
 )
 def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
     """Per-run flight times of a succeeded mission as CSV."""
@@ -115,6 +153,7 @@ def get_samples(mission_id: str, queue: QueueDep) -> StreamingResponse:
         **_UNAUTHORIZED,
         409: {"model": Problem, "description": "the mission already succeeded or failed"},
     },
+    operation_id="missions.cancel",
 )
 def cancel_mission(mission_id: str, queue: QueueDep) -> MissionStatus:
     """Cancel a queued or running mission; workers stop its shards at their next check."""

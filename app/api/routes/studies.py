@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Response, status
+from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 
 from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
+from app.api.freshness import immutable_json, retry_after
 from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
 from app.queue import JobQueue
 from simcore.studies.figures import study_figures
@@ -25,6 +26,7 @@ _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "descr
     status_code=status.HTTP_202_ACCEPTED,
     response_model=StudyAccepted,
     dependencies=[WriteAccess],
+    operation_id="studies.submit",
     responses={
         200: {"model": StudyAccepted, "description": "an identical study has already succeeded"},
         400: {"model": Problem, "description": "the body cannot be decoded"},
@@ -37,10 +39,11 @@ def submit_study(study: StudyRequest, response: Response, queue: QueueDep, setti
     view = jobs.submit(queue, settings, study.kind, study, response)
     links = study_links(view.id)
     response.headers["Location"] = links.self
+    retry_after(response, view.status)
     return StudyAccepted(id=view.id, status=view.status.value, links=links)
 
 
-@router.get("", response_model=StudyPage)
+@router.get("", response_model=StudyPage, operation_id="studies.list")
 def list_studies(
     queue: QueueDep,
     status_filter: Annotated[StatusName | None, Query(alias="status")] = None,
@@ -52,25 +55,34 @@ def list_studies(
     return StudyPage(items=[StudyStatus.of(v) for v in views], next_cursor=next_cursor)
 
 
-@router.get("/{study_id}", response_model=StudyStatus, responses=_NOT_FOUND)
-async def get_study(study_id: str, queue: QueueDep) -> StudyStatus:
-    """Status, progress (work units done of total), timestamps, error and request of a study."""
-    return StudyStatus.of(jobs.found(jobs.STUDY, queue, await run_in_threadpool(queue.get, study_id), study_id))
+@router.get("/{study_id}", response_model=StudyStatus, responses=_NOT_FOUND, operation_id="studies.get")
+async def get_study(study_id: str, queue: QueueDep, response: Response) -> StudyStatus:
+    """Status, progress (work units done of total), timestamps, error, request and answer of a study."""
+    view = jobs.found(jobs.STUDY, queue, await run_in_threadpool(queue.get, study_id), study_id)
+    retry_after(response, view.status)
+    return StudyStatus.of(view)
 
 
 @router.get(
     "/{study_id}/result",
-    responses={**_NOT_FOUND, 409: {"model": Problem, "description": "the study has not succeeded (yet)"}},
+    responses={
+        **_NOT_FOUND,
+        304: {"description": "the answer held (If-None-Match) is current"},
+        409: {"model": Problem, "description": "the study has not succeeded (yet)"},
+    },
+    response_model=dict[str, Any],
+    operation_id="studies.result",
 )
-def get_study_result(study_id: str, queue: QueueDep) -> dict[str, Any]:
-    """The study's answer (its shape depends on the kind and group); 409 until the study has succeeded."""
-    return _answer(queue, study_id)
+def get_study_result(study_id: str, queue: QueueDep, request: Request) -> Response:
+    """The study's answer (its shape depends on the kind and group; immutable, with an ETag); 409 until done."""
+    return immutable_json(request, study_id, _answer(queue, study_id))
 
 
 @router.get(
     "/{study_id}/figures",
     response_model=StudyFigures,
     responses={**_NOT_FOUND, 409: {"model": Problem, "description": "the study has not succeeded (yet)"}},
+    operation_id="studies.figures",
 )
 def get_study_figures(study_id: str, queue: QueueDep) -> StudyFigures:
     """The study's figures as Plotly JSON (what the dashboard draws); 409 until the study has succeeded."""
@@ -93,6 +105,7 @@ def _answer(queue: JobQueue, study_id: str) -> dict[str, Any]:
         **_UNAUTHORIZED,
         409: {"model": Problem, "description": "the study already succeeded or failed"},
     },
+    operation_id="studies.cancel",
 )
 def cancel_study(study_id: str, queue: QueueDep) -> StudyStatus:
     """Cancel a queued or running study; workers drop its units at their next check."""
