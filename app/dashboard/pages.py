@@ -21,6 +21,7 @@ from fastapi.templating import Jinja2Templates
 
 from app.dashboard.form import cloud_presets, location_presets, mission_form
 from simcore import MODEL_VERSION
+from simcore.jobs import registry
 from simcore.request import MissionRequest
 from simcore.studies import groups
 from simcore.studies.request import StudyOptions
@@ -117,10 +118,13 @@ def compare_page(request: Request, ids: str = Query("", max_length=4000)) -> HTM
 def studies_page(request: Request) -> HTMLResponse:
     """Every study with live progress, and a form to start one from the default case."""
     options = StudyOptions()
+    kinds = registry()
+    options_used = {name: list(kinds[name].options_used) for name in kinds.of_family("study")}  # type: ignore[attr-defined]
     return _page(
         request,
         "studies.html",
         "studies",
+        options_used=options_used,
         groups=[(name, groups.DESCRIPTIONS[name]) for name in groups.GROUP_NAMES],
         options=options,
         default_runs=groups.GroupOptions().runs,

@@ -53,3 +53,32 @@ def test_new_mission_then_its_launch_window_states_the_best_start(server: Any, n
     assert traces[-1]["x"] == [row["start_local"] for row in result["starts"]]
     assert traces[-1]["y"] == [row["probability"] for row in result["starts"]]
     assert page.evaluate("() => document.documentElement.scrollWidth") <= width
+
+
+def test_study_form_shows_the_options_of_its_kind_uses_a_mission_and_marks_errors(server: Any, new_page: Any) -> None:
+    mission_id = server.submit({"label": "form base", "monte_carlo": {"runs": 20}, "start_time_lst": "11:00"})
+    server.wait_for_status(mission_id, {"succeeded"})
+    page = new_page(server)
+    page.goto("/studies")
+    page.select_option("#study-kind", "launch-window")
+    for shown in ("#study-from", "#study-to", "#study-step-min", "#study-required-probability"):
+        assert page.is_visible(shown), shown
+    for hidden in ("#study-day-step", "#study-runs", "#study-sigma-shifts", "#study-group", "#study-bisection-steps"):
+        assert not page.is_visible(hidden), hidden
+    page.wait_for_selector(f"#study-base option[value='{mission_id}']", state="attached")
+    option = page.locator(f"#study-base option[value='{mission_id}']").text_content()
+    assert option.startswith("form base — 2026-07-15 11:00 LST") and "Ah" in option
+    page.select_option("#study-base", mission_id)
+    page.fill("#study-from", "12:00")
+    page.fill("#study-to", "11:00")
+    page.click("#study-submit")
+    error = page.wait_for_selector("[data-key=to] .field-error:not(:empty)", timeout=10_000)
+    assert "must not be before from" in error.text_content()
+
+    page.fill("#study-to", "12:30")
+    page.fill("#study-step-min", "30")
+    page.click("#study-submit")
+    page.wait_for_url(re.compile(r"/studies/[A-Za-z0-9_-]+$"))
+    study = server.http.get(f"/api/v1/studies/{page.url.rsplit('/', 1)[1]}").json()
+    assert study["kind"] == "launch-window" and study["request"]["request"]["label"] == "form base"
+    assert study["request"]["options"]["from"] == "12:00" and study["request"]["options"]["to"] == "12:30"

@@ -528,3 +528,11 @@ export function decisionBadge(decision, reason) {
   if (!decision) return null;
   return element("span", { class: `badge decision decision-${decision}`, title: reason || "", text: decision });
 }
+
+/** A mission as an operator knows it: date and start, site, sky and design (not its hash). */
+export function describeMission(request) {
+  const sky = request.clouds?.enabled ? `${request.clouds.preset} clouds` : "clear sky";
+  const design = request.design || {};
+  return `${request.date} ${request.start_time_lst} LST · ${request.location?.name} · ${sky} · `
+    + `α_S ${design.solar_coverage}, ${design.battery_capacity_ah} Ah`;
+}

@@ -5,6 +5,7 @@ import {
   api,
   baseLayout,
   decisionBadge,
+  describeMission,
   element,
   failureText,
   flatten,
@@ -19,7 +20,6 @@ import {
   plotTheme,
   poll,
   sameValue,
-  shortId,
 } from "./common.js";
 
 initApiKey();
@@ -63,10 +63,13 @@ function describeStatus(mission) {
 }
 
 function showStatus(mission) {
-  if (mission.label) {
-    title.replaceChildren(`Mission: ${mission.label} `, element("code", { text: shortId(mission.id) }));
-    document.title = `${mission.label} · Sortie`;
-  }
+  const description = describeMission(mission.request);
+  const name = mission.label || description;
+  title.replaceChildren(
+    `Mission: ${name}`,
+    ...(mission.label ? [element("br"), element("small", { class: "muted", text: description })] : []),
+  );
+  document.title = `${name} · Sortie`;
   badge.textContent = mission.status;
   badge.className = `badge status-${mission.status}`;
   statusLine.textContent = describeStatus(mission);

@@ -5,6 +5,7 @@ import {
   LIVE,
   api,
   decisionBadge,
+  describeMission,
   element,
   failureText,
   formatInteger,
@@ -44,7 +45,8 @@ compareButton.addEventListener("click", () => {
 });
 
 function buildRow(mission) {
-  const name = mission.label || shortId(mission.id);
+  const description = describeMission(mission.request);
+  const name = mission.label || description;
   const select = element("input", {
     type: "checkbox",
     "aria-label": `Select mission ${name} for comparison`,
@@ -66,7 +68,7 @@ function buildRow(mission) {
     success: element("td", { class: "num" }),
     actions: element("td", {}, cancel),
   };
-  if (mission.label) cells.name.append(" ", element("code", { class: "muted", text: shortId(mission.id) }));
+  if (mission.label) cells.name.append(element("br"), element("span", { class: "muted", text: description }));
   const row = element("tr", { "data-mission-id": mission.id }, ...Object.values(cells));
   return { row, cells, select, cancel };
 }

@@ -1,9 +1,10 @@
 // The studies list (newest first, polled faster while anything is queued or running, older pages
-// along the API's next_cursor) and the form that starts a study from the default case.
+// along the API's next_cursor) and the form that starts a study on a mission of the user's.
 import {
   JobPages,
   LIVE,
   api,
+  describeMission,
   element,
   failureText,
   formatInteger,
@@ -98,26 +99,84 @@ more.addEventListener("click", async () => {
   more.disabled = false;
 });
 
-function showGroup() {
+const optionsUsed = JSON.parse(document.getElementById("study-options-used").textContent);
+const baseSelect = document.getElementById("study-base");
+const bases = new Map(); // mission id → its request
+
+/** Only the fields the chosen kind uses: its options, the group of a group, a required probability. */
+function showFields() {
   groupField.hidden = kind.value !== "group";
+  const used = new Set(optionsUsed[kind.value] || []);
+  for (const field of form.querySelectorAll("[data-option]")) field.hidden = !used.has(field.dataset.option);
+  for (const field of form.querySelectorAll("[data-kinds]")) {
+    field.hidden = !field.dataset.kinds.split(" ").includes(kind.value);
+  }
 }
 
-kind.addEventListener("change", showGroup);
+/** The user's missions as base missions, known by date, start, site, sky and design. */
+async function loadBases() {
+  try {
+    const { data } = await api("/api/v1/missions?limit=50");
+    for (const mission of data.items) {
+      bases.set(mission.id, mission.request);
+      const name = mission.label ? `${mission.label} — ${describeMission(mission.request)}` : describeMission(mission.request);
+      baseSelect.append(element("option", { value: mission.id, text: name }));
+    }
+    const wanted = new URLSearchParams(window.location.search).get("base");
+    if (wanted && bases.has(wanted)) baseSelect.value = wanted;
+  } catch (error) {
+    formState.textContent = failureText("load your missions", error, null);
+  }
+}
+
+function clearErrors() {
+  for (const error of form.querySelectorAll(".field-error")) error.textContent = "";
+}
+
+/** Each error of a 422 beside its field (options by their key, the base mission's required probability). */
+function showErrors(detail) {
+  const unplaced = [];
+  for (const problem of detail) {
+    const [, where, name] = problem.loc;
+    const selector = where === "options" ? `[data-key="${name}"]` : `[data-request="${name}"]`;
+    const field = where === "options" || where === "request" ? form.querySelector(selector) : null;
+    if (field && !field.hidden) field.querySelector(".field-error").textContent = problem.msg;
+    else unplaced.push(`${problem.loc.slice(1).join(".")}: ${problem.msg}`);
+  }
+  formState.textContent = unplaced.length ? unplaced.join("; ") : "Please correct the fields marked.";
+}
+
+kind.addEventListener("change", showFields);
 
 form.addEventListener("submit", async (event) => {
   event.preventDefault();
+  clearErrors();
   const value = (name) => form.elements[name].value.trim();
-  const options = {
-    step_min: Number(value("step_min")),
-    day_step: Number(value("day_step")),
-    sigma_shifts: value("sigma_shifts")
-      .split(",")
-      .map((part) => part.trim())
-      .filter(Boolean)
-      .map(Number),
+  const readers = {
+    sigma_shifts: () =>
+      value("sigma_shifts")
+        .split(",")
+        .map((part) => part.trim())
+        .filter(Boolean)
+        .map(Number),
+    parameter: () => value("parameter"),
   };
-  if (kind.value === "group") options.runs = Number(value("runs"));
-  const study = { kind: kind.value, request: defaults, options };
+  const options = {};
+  for (const field of form.querySelectorAll("[data-option]")) {
+    if (field.hidden) continue;
+    const key = field.dataset.key;
+    if (key === "from" || key === "to") {
+      if (value(key)) options[key] = value(key);
+    } else {
+      options[key] = readers[key] ? readers[key]() : Number(value(key));
+    }
+  }
+  let request = bases.get(baseSelect.value) || defaults;
+  const probability = form.querySelector("[data-request=required_probability]");
+  if (!probability.hidden && value("required_probability")) {
+    request = { ...request, required_probability: Number(value("required_probability")) };
+  }
+  const study = { kind: kind.value, request, options };
   if (kind.value === "group") study.group = value("group");
   formState.textContent = "Submitting…";
   try {
@@ -125,10 +184,10 @@ form.addEventListener("submit", async (event) => {
     window.location.assign(data.links.page);
   } catch (error) {
     const detail = error.payload && Array.isArray(error.payload.detail) ? error.payload.detail : null;
-    formState.textContent = detail
-      ? detail.map((d) => `${d.loc.slice(1).join(".")}: ${d.msg}`).join("; ")
-      : `Could not start the study: ${error.message}`;
+    if (detail) showErrors(detail);
+    else formState.textContent = `Could not start the study: ${error.message}`;
   }
 });
 
-showGroup();
+showFields();
+loadBases();
