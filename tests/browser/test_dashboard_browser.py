@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import datetime as dt
 import io
 import re
 from typing import Any
@@ -44,14 +45,15 @@ def plot_data(page: Any, selector: str) -> list[dict[str, Any]]:
     return page.evaluate(f"() => JSON.parse(JSON.stringify(document.querySelector('{selector}').data))")
 
 
-def test_untouched_form_submits_the_default_case(server: Any, new_page: Any) -> None:
+def test_untouched_form_submits_the_default_case_for_tomorrow(server: Any, new_page: Any) -> None:
     page = new_page(server)
     page.goto("/")
     page.click("#submit-mission")
     page.wait_for_url(re.compile(r"/missions/[A-Za-z0-9_-]+$"))
     mission = server.mission(mission_id_of(page))
     # The hash covers every field with its default filled in: equal hashes, equal requests.
-    assert mission["request_hash"] == MissionRequest().request_hash()
+    tomorrow = (dt.date.today() + dt.timedelta(days=1)).isoformat()
+    assert mission["request_hash"] == MissionRequest().with_overrides(date=tomorrow).request_hash()
     assert mission["progress"]["runs_total"] == MissionRequest().monte_carlo.runs
     page.wait_for_selector("#mission-status-badge:text-matches('queued|running|succeeded')")
     server.http.delete(f"/api/v1/missions/{mission['id']}")  # free the worker for the next tests

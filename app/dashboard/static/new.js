@@ -277,6 +277,15 @@ async function startFrom(id) {
   }
 }
 
+/** Tomorrow in the browser's calendar, as a date input takes it: a launch is planned for the next day. */
+function tomorrow() {
+  const day = new Date();
+  day.setDate(day.getDate() + 1);
+  const two = (n) => String(n).padStart(2, "0");
+  return `${day.getFullYear()}-${two(day.getMonth() + 1)}-${two(day.getDate())}`;
+}
+
 syncDependents();
 const from = new URLSearchParams(window.location.search).get("from");
 if (from) startFrom(from);
+else fillInput(document.getElementById("f-date"), tomorrow());
