@@ -89,6 +89,10 @@ def hours_to_hhmm(hours: float) -> str:
     return f"{total // 60:02d}:{total % 60:02d}"
 
 
+#: Fields left out of the canonical form while null, so that requests not using them keep their hash.
+OMITTED_WHEN_NULL: tuple[tuple[str, ...], ...] = (("required_probability",), ("monte_carlo", "target_halfwidth"))
+
+
 class _Block(BaseModel):
     """Base of every request block: unknown fields are errors, values are immutable, numbers are finite."""
 
@@ -283,6 +287,12 @@ class Uncertainty(_Block):
 class MonteCarlo(_Block):
     runs: Count = Field(10_000, ge=1, le=1_000_000)
     seed: Count = Field(1, ge=0, le=2**63 - 1)
+    target_halfwidth: float | None = Field(
+        None,
+        gt=0.0,
+        le=0.5,
+        description="stop once P(success)'s 95 % interval is no wider than ± this (runs is then the cap)",
+    )
 
 
 class MissionRequest(_Block):
@@ -298,6 +308,12 @@ class MissionRequest(_Block):
     )
     start_time_lst: HHMM = "12:00"
     required_duration_min: float = Field(40.0, gt=0.0, le=72 * 60.0)
+    required_probability: float | None = Field(
+        None,
+        gt=0.0,
+        lt=1.0,
+        description="P(success) the operator requires: the result then says go, no-go or uncertain",
+    )
     irradiance: Irradiance = Irradiance()
     clouds: Clouds = Clouds()
     temperature: Temperature = Temperature()
@@ -313,6 +329,12 @@ class MissionRequest(_Block):
     def canonical_json(self) -> str:
         """The request with every default filled in, as sorted compact JSON (label excluded)."""
         payload = self.model_dump(mode="json", exclude={"label"})
+        for *blocks, name in OMITTED_WHEN_NULL:
+            holder = payload
+            for block in blocks:
+                holder = holder[block]
+            if holder[name] is None:
+                del holder[name]
         return json.dumps(payload, sort_keys=True, separators=(",", ":"))
 
     def request_hash(self) -> str:

@@ -116,9 +116,18 @@ def cancel(job: JobType, queue: JobQueue, caller: Caller, job_id: str) -> JobVie
 
 
 def page(
-    job: JobType, queue: JobQueue, caller: Caller, status_filter: str | None, limit: int, cursor: str | None
+    job: JobType,
+    queue: JobQueue,
+    caller: Caller,
+    status_filter: str | None,
+    limit: int,
+    cursor: str | None,
+    **filters: str | None,
 ) -> tuple[Sequence[JobView], str | None]:
-    """Jobs of this family newest first, and the next page's cursor; a bad cursor is a 422 on ``cursor``."""
+    """Jobs of this family newest first, and the next page's cursor; a bad cursor is a 422 on ``cursor``.
+
+    ``filters``: ``label`` and ``request_hash`` to match exactly (``None``: any).
+    """
     try:
         return queue.list_jobs(
             queue.kinds.of_family(job.family),
@@ -126,6 +135,7 @@ def page(
             limit=limit,
             cursor=cursor,
             owner=caller.scope,
+            **filters,
         )
     except InvalidCursor as err:
         raise RequestValidationError(

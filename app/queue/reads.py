@@ -145,12 +145,16 @@ class Reads(QueueBase):
         limit: int = 50,
         cursor: str | None = None,
         owner: str | None = None,
+        label: str | None = None,
+        request_hash: str | None = None,
     ) -> tuple[list[JobView], str | None]:
         """Jobs of ``kinds`` newest first (of ``owner``'s only, unless ``None``), and the next page's cursor.
 
-        The cursor is ``None`` on the last page.
+        The cursor is ``None`` on the last page. ``label`` (the owner's label, where an owner is
+        named) and ``request_hash``, when given, must match exactly.
         """
         base, status_of = (_JOBS, jobs.c.status) if owner is None else (_OWNED_JOBS, _owned_status)
+        label_of = jobs.c.label if owner is None else job_owners.c.label
         query = (
             base.where(jobs.c.kind.in_(list(kinds)))
             .order_by(jobs.c.created_at.desc(), jobs.c.id.desc())
@@ -158,6 +162,10 @@ class Reads(QueueBase):
         )
         if status is not None:
             query = query.where(status_of == status)
+        if label is not None:
+            query = query.where(label_of == label)
+        if request_hash is not None:
+            query = query.where(jobs.c.request_hash == request_hash)
         if cursor is not None:
             created_at, job_id = decode_cursor(cursor)
             query = query.where(

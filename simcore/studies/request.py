@@ -8,11 +8,11 @@ compares — holds those alone, every default filled in.
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-from simcore.request import Count, MissionRequest
+from simcore.request import HHMM, Count, MissionRequest
 
 #: The σ-shifts α_σ of the study's confidence bands (docs/model.md §4.1, §8).
 SIGMA_SHIFTS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
@@ -20,6 +20,9 @@ SIGMA_SHIFTS = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
 SIGMA_SHIFT_MIN, SIGMA_SHIFT_MAX = -5.0, 5.0
 #: Default start-time step of the scans [min] (docs/model.md §8: every 15 min from sunrise to sunset).
 STEP_MIN = 15
+
+#: The design parameters an inverse design solves for.
+DesignParameter = Literal["solar_coverage", "battery_capacity_ah"]
 
 SigmaShift = Annotated[float, Field(ge=SIGMA_SHIFT_MIN, le=SIGMA_SHIFT_MAX)]
 
@@ -39,7 +42,9 @@ def _group_names() -> tuple[str, ...]:
 class StudyOptions(BaseModel):
     """How a study is run; what a kind does not use is ignored (and left out of its identity)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(
+        extra="forbid", frozen=True, allow_inf_nan=False, populate_by_name=True, serialize_by_alias=True
+    )
 
     step_min: Count = Field(STEP_MIN, ge=1, le=24 * 60, description="start-time step of the scans, minutes")
     sigma_shifts: list[SigmaShift] = Field(
@@ -52,6 +57,26 @@ class StudyOptions(BaseModel):
         None, ge=1, le=1_000_000, description="Monte Carlo runs per daily case of a group (default: the study's)"
     )
     day_step: Count = Field(1, ge=1, le=366, description="scan every day_step-th day of the year")
+    window_from: HHMM | None = Field(
+        None,
+        alias="from",
+        description="first start of a launch window, in the request's clock; null = 2 h before its start",
+    )
+    window_to: HHMM | None = Field(
+        None,
+        alias="to",
+        description="last start of a launch window, in the request's clock; null = 2 h after its start",
+    )
+    parameter: DesignParameter = Field(
+        "solar_coverage", description="the design parameter an inverse design (min-design) solves for"
+    )
+    design_grid: list[float] | None = Field(
+        None,
+        min_length=2,
+        max_length=50,
+        description="candidate values of the parameter; null = 0 … 1 by 0.1 (coverage), 1 … 10 Ah (battery)",
+    )
+    bisection_steps: Count = Field(7, ge=0, le=20, description="halvings of the grid's span by the bisection")
 
 
 class StudyRequest(BaseModel):

@@ -18,13 +18,18 @@ log = logging.getLogger(__name__)
 _OK = Health(status="ok")
 
 
-@router.get("/healthz", response_model=Health)
+@router.get("/healthz", response_model=Health, operation_id="health.live")
 async def healthz() -> Health:
     """The process answers; neither the database nor the thread pool is involved, so neither can delay it."""
     return _OK
 
 
-@router.get("/readyz", response_model=Readiness, responses={503: {"model": Readiness, "description": "not ready"}})
+@router.get(
+    "/readyz",
+    response_model=Readiness,
+    responses={503: {"model": Readiness, "description": "not ready"}},
+    operation_id="health.ready",
+)
 def readyz(queue: QueueDep, settings: SettingsDep, response: Response) -> Readiness:
     """Ready when the database answers, its schema is at the newest migration, and a worker heartbeat is recent."""
     checks = {"database": False, "migrations": False, "workers": False}

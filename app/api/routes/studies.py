@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Response, status
+from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 
 from app.api import jobs
 from app.api.deps import Caller, QueueDep, ReaderDep, SettingsDep, WriterDep
+from app.api.freshness import immutable_json, retry_after
 from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
 from app.queue import JobQueue
 from simcore.studies.figures import study_figures
@@ -31,6 +32,7 @@ _BUSY: dict[int | str, dict[str, Any]] = {
     "",
     status_code=status.HTTP_202_ACCEPTED,
     response_model=StudyAccepted,
+    operation_id="studies.submit",
     responses={
         200: {"model": StudyAccepted, "description": "an identical study has already succeeded"},
         400: {"model": Problem, "description": "the body cannot be decoded"},
@@ -46,10 +48,11 @@ def submit_study(
     view = jobs.submit(queue, settings, caller, study.kind, study, response)
     links = study_links(view.id)
     response.headers["Location"] = links.self
+    retry_after(response, view.status)
     return StudyAccepted(id=view.id, status=view.status.value, links=links)
 
 
-@router.get("", response_model=StudyPage, responses=_UNAUTHORIZED)
+@router.get("", response_model=StudyPage, responses=_UNAUTHORIZED, operation_id="studies.list")
 def list_studies(
     queue: QueueDep,
     caller: ReaderDep,
@@ -62,24 +65,38 @@ def list_studies(
     return StudyPage(items=[StudyStatus.of(v) for v in views], next_cursor=next_cursor)
 
 
-@router.get("/{study_id}", response_model=StudyStatus, responses={**_NOT_FOUND, **_UNAUTHORIZED})
-async def get_study(study_id: str, queue: QueueDep, caller: ReaderDep) -> StudyStatus:
-    """Status, progress (work units done of total), timestamps, error and request of a study."""
+@router.get(
+    "/{study_id}", response_model=StudyStatus, responses={**_NOT_FOUND, **_UNAUTHORIZED}, operation_id="studies.get"
+)
+async def get_study(study_id: str, queue: QueueDep, caller: ReaderDep, response: Response) -> StudyStatus:
+    """Status, progress (work units done of total), timestamps, error, request and answer of a study."""
     jobs.require_id(jobs.STUDY, study_id)
-    view = await run_in_threadpool(queue.get, study_id, caller.scope)
-    return StudyStatus.of(jobs.found(jobs.STUDY, queue, view, study_id))
+    view = jobs.found(jobs.STUDY, queue, await run_in_threadpool(queue.get, study_id, caller.scope), study_id)
+    retry_after(response, view.status)
+    return StudyStatus.of(view)
 
 
-@router.get("/{study_id}/result", responses={**_NOT_FOUND, **_NOT_FINISHED, **_UNAUTHORIZED})
-def get_study_result(study_id: str, queue: QueueDep, caller: ReaderDep) -> dict[str, Any]:
-    """The study's answer (its shape depends on the kind and group); 409 until the study has succeeded."""
-    return _answer(queue, caller, study_id)
+@router.get(
+    "/{study_id}/result",
+    responses={
+        **_NOT_FOUND,
+        **_NOT_FINISHED,
+        **_UNAUTHORIZED,
+        304: {"description": "the answer held (If-None-Match) is current"},
+    },
+    response_model=dict[str, Any],
+    operation_id="studies.result",
+)
+def get_study_result(study_id: str, queue: QueueDep, caller: ReaderDep, request: Request) -> Response:
+    """The study's answer (its shape depends on the kind and group; immutable, with an ETag); 409 until done."""
+    return immutable_json(request, study_id, _answer(queue, caller, study_id))
 
 
 @router.get(
     "/{study_id}/figures",
     response_model=StudyFigures,
     responses={**_NOT_FOUND, **_NOT_FINISHED, **_UNAUTHORIZED},
+    operation_id="studies.figures",
 )
 def get_study_figures(study_id: str, queue: QueueDep, caller: ReaderDep) -> StudyFigures:
     """The study's figures as Plotly JSON (what the dashboard draws); 409 until the study has succeeded."""
@@ -97,11 +114,8 @@ def _answer(queue: JobQueue, caller: Caller, study_id: str) -> dict[str, Any]:
     "/{study_id}",
     response_model=StudyStatus,
     responses={**_NOT_FOUND, **_UNAUTHORIZED},
+    operation_id="studies.cancel",
 )
 def cancel_study(study_id: str, queue: QueueDep, caller: WriterDep) -> StudyStatus:
-    """Cancel a queued or running study, or delete a finished one (with its result).
-
-    A study other clients also submitted goes on for them: cancelling withdraws only this
-    client's interest. Workers drop a cancelled study's units at their next check.
-    """
+    """Cancel a queued or running study, or delete a finished one; workers drop its units at their next check."""
     return StudyStatus.of(jobs.cancel(jobs.STUDY, queue, caller, study_id))

@@ -4,6 +4,8 @@ import {
   JobPages,
   LIVE,
   api,
+  decisionBadge,
+  describeMission,
   element,
   failureText,
   formatInteger,
@@ -43,7 +45,8 @@ compareButton.addEventListener("click", () => {
 });
 
 function buildRow(mission) {
-  const name = mission.label || shortId(mission.id);
+  const description = describeMission(mission.request);
+  const name = mission.label || description;
   const select = element("input", {
     type: "checkbox",
     "aria-label": `Select mission ${name} for comparison`,
@@ -65,7 +68,7 @@ function buildRow(mission) {
     success: element("td", { class: "num" }),
     actions: element("td", {}, cancel),
   };
-  if (mission.label) cells.name.append(" ", element("code", { class: "muted", text: shortId(mission.id) }));
+  if (mission.label) cells.name.append(element("br"), element("span", { class: "muted", text: description }));
   const row = element("tr", { "data-mission-id": mission.id }, ...Object.values(cells));
   return { row, cells, select, cancel };
 }
@@ -88,6 +91,8 @@ function updateRow(entry, mission) {
       element("strong", { text: formatPercent(success.probability) }),
       element("span", { class: "muted", text: ` ≥ ${formatMinutes(success.required_duration_min)} min` }),
     );
+    const badge = decisionBadge(mission.decision, mission.decision_reason);
+    if (badge) cells.success.append(" ", badge);
   } else {
     cells.success.textContent = mission.status === "failed" && mission.error ? mission.error : "–";
   }
