@@ -7,7 +7,10 @@ ownership, and the job with its units, payloads and result once nobody owns it.
 
 Admission (inside the submitting transaction): a client's queued runs, its live jobs of the
 capped kinds (studies), and the queued runs of the whole queue are bounded by the settings;
-a submission over a bound raises :class:`~app.queue.base.QueueFull` and changes nothing.
+a submission over a bound raises :class:`~app.queue.base.QueueFull` and changes nothing. One
+client's new jobs are admitted one at a time (on PostgreSQL under a transaction-scoped advisory
+lock per client), so its limits hold exactly; the whole queue's limit may be passed by the
+submissions of several clients admitted at the same moment.
 """
 
 from __future__ import annotations
@@ -148,6 +151,10 @@ class Submissions(Reads):
 
     def _admit_new_job(self, conn: Connection, kind_name: str, owner: str, runs: int) -> None:
         settings = self.settings
+        if conn.dialect.name == "postgresql":
+            # One client's submissions are admitted one at a time (SQLite's write lock already
+            # serialises them all), so two at once cannot both pass the client's limits.
+            conn.execute(select(func.pg_advisory_xact_lock(func.hashtext(f"sortie-owner:{owner}"))))
         if self._live_kinds_capped(kind_name):
             self._admit_live_study(conn, kind_name, owner)
         queued = _queued_runs(conn, units.c.owner == owner)

@@ -451,3 +451,26 @@ def test_workers_apply_the_retention_between_claims(database_url: str, engine: E
         assert queue.get(again) is not None
     finally:
         worker.queue.engine.dispose()
+
+
+def test_concurrent_submissions_of_one_client_keep_to_its_limit(make_queue: Callable[..., JobQueue]) -> None:
+    from app.queue import QueueFull
+
+    queue = make_queue(max_queued_runs_per_client=30)
+    outcomes: list[str] = []
+    start = threading.Barrier(8)
+
+    def submit(seed: int) -> None:
+        start.wait()
+        try:
+            queue.submit("mission", small_request(runs=10, seed=seed), owner="eager")
+            outcomes.append("queued")
+        except QueueFull as err:
+            outcomes.append(err.setting)
+
+    threads = [threading.Thread(target=submit, args=(seed,)) for seed in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert Counter(outcomes) == {"queued": 3, "SORTIE_MAX_QUEUED_RUNS_PER_CLIENT": 5}
