@@ -1,7 +1,8 @@
-"""Clear-sky irradiance (ASHRAE), its local adjustment and its projection on the wing.
+"""Clear-sky irradiance (ASHRAE, Ineichen–Perez), its local adjustment and its projection on the wing.
 
 docs/model.md §4.1. The ASHRAE clear-sky model (ASHRAE Handbook — Fundamentals, ch. 14) with the
-Kasten & Young (1989) air mass; the study's local bias ν and variability σ; the isotropic-sky
+Kasten & Young (1989) air mass, or the Ineichen & Perez (2002) model driven by the Linke
+turbidity; the study's local bias ν and variability σ; the isotropic-sky
 transposition onto the upper wing surface with ground reflection from the Briegleb et al. (1986)
 albedo.
 
@@ -119,6 +120,64 @@ def clear_sky_irradiance(
     i_ext = extraterrestrial_normal_wm2(day_of_year)
     dni = i_ext * np.exp(-np.asarray(tau_b, dtype=float) * m**a_b)
     dhi = i_ext * np.exp(-np.asarray(tau_d, dtype=float) * m**a_d)
+    return np.where(up, dni, 0.0), np.where(up, dhi, 0.0)
+
+
+def pressure_ratio(elevation_m: ArrayLike) -> np.ndarray:
+    """Standard-atmosphere surface pressure over sea-level pressure, p/p₀ = (1 − 2.25577e-5 h)^5.25588 [-].
+
+    docs/model.md §4.1 (the ISA troposphere, as pvlib's ``atmosphere.alt2pres``).
+    """
+    return (1.0 - 2.25577e-5 * np.asarray(elevation_m, dtype=float)) ** 5.25588
+
+
+def ineichen_perez(
+    altitude_rad: ArrayLike, day_of_year: ArrayLike, linke_turbidity: ArrayLike, elevation_m: ArrayLike
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ineichen–Perez clear-sky beam normal (DNI) and diffuse horizontal (DHI) irradiance [W m-2].
+
+    docs/model.md §4.1.2 (Ineichen & Perez 2002, Solar Energy 73, 151–157; the empirical beam
+    correction of Ineichen 2002, Solar Energy 73, 312), with h the site elevation, T_L the Linke
+    turbidity, m_a = m_s p/p₀ the absolute air mass (Kasten & Young relative air mass m_s), I the
+    extraterrestrial normal irradiance of the model and μ = sin α_e::
+
+        f_h1 = exp(−h/8000),  f_h2 = exp(−h/1250)
+        c_g1 = 5.09e-5 h + 0.868,  c_g2 = 3.92e-5 h + 0.0387
+        GHI  = c_g1 I μ exp(−c_g2 m_a (f_h1 + f_h2 (T_L − 1)))
+        b    = 0.664 + 0.163/f_h1
+        DNI  = min( b I exp(−0.09 m_a (T_L − 1)),  GHI (1 − (0.1 − 0.2 e^−T_L)/(0.1 + 0.882/f_h1)) / μ )
+        DHI  = GHI − DNI μ
+
+    Both are 0 where the sun is at or below the horizon. Without Perez's high-air-mass enhancement
+    (pvlib's default ``perez_enhancement=False``).
+
+    Parameters
+    ----------
+    altitude_rad : array_like
+        Solar altitude α_e [rad].
+    day_of_year : array_like
+        Day of year n.
+    linke_turbidity : array_like
+        Linke turbidity factor T_L (air mass 2) [-].
+    elevation_m : array_like
+        Site elevation h above sea level [m].
+    """
+    alt = np.asarray(altitude_rad, dtype=float)
+    up = alt > 0.0
+    mu = np.where(up, np.sin(alt), 1.0)
+    h = np.asarray(elevation_m, dtype=float)
+    tl = np.asarray(linke_turbidity, dtype=float)
+    m_a = air_mass(np.where(up, alt, 0.5 * np.pi)) * pressure_ratio(h)
+    i_ext = extraterrestrial_normal_wm2(day_of_year)
+    fh1 = np.exp(-h / 8000.0)
+    fh2 = np.exp(-h / 1250.0)
+    cg1 = 5.09e-5 * h + 0.868
+    cg2 = 3.92e-5 * h + 0.0387
+    ghi = cg1 * i_ext * mu * np.exp(-cg2 * m_a * (fh1 + fh2 * (tl - 1.0)))
+    beam = (0.664 + 0.163 / fh1) * i_ext * np.exp(-0.09 * m_a * (tl - 1.0))
+    beam_limit = ghi * (1.0 - (0.1 - 0.2 * np.exp(-tl)) / (0.1 + 0.882 / fh1)) / mu
+    dni = np.minimum(beam, beam_limit)
+    dhi = ghi - dni * mu
     return np.where(up, dni, 0.0), np.where(up, dhi, 0.0)
 
 

@@ -88,8 +88,7 @@ def wing_environment(setup: MissionSetup, first_sample: int, stop_sample: int) -
     altitude_rad, azimuth_rad = sun.solar_position(
         day, lst_h, latitude_deg, setup.longitude_deg, setup.standard_meridian_deg
     )
-    tau_b, tau_d = setup.optical_depths(day)
-    dni, dhi = clearsky.clear_sky_irradiance(altitude_rad, day, tau_b, tau_d, setup.irradiance.edition)
+    dni, dhi = setup.clear_sky_irradiance(altitude_rad, day)
     f_dni, f_dhi = clearsky.wing_irradiance_factors(
         altitude_rad,
         azimuth_rad,

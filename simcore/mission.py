@@ -19,17 +19,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simcore import clearsky, patterns, temperature
+from simcore import clearsky, patterns, site, temperature
 from simcore.aircraft.model import Aircraft, load_aircraft
 from simcore.battery import BatteryParams, load_battery
-from simcore.climate import Climate, load_climate
+from simcore.climate import Climate, load_climate, mid_month_interp
+from simcore.climates import FALLBACK_TEMPERATURE_WARNING, ClimateRecord, fallback_climate
+from simcore.clock import StartClock
 from simcore.clouds import CloudParams
 from simcore.data import load_record
 from simcore.profile import FlightProfile, ProfileInputs
 from simcore.profile_cache import build_profile
 from simcore.pv import PVParams, load_pv
-from simcore.request import Clouds, Design, Mission, MissionRequest, hhmm_to_hours
+from simcore.request import Clouds, Design, Location, Mission, MissionRequest, hhmm_to_hours
 from simcore.trajectory import Trajectory, TrajectoryError, check_flyable
+
+#: ASHRAE edition of τ values given in a request without a record's table to take it from.
+DEFAULT_ASHRAE_EDITION = "2017"
 
 
 class RequestError(ValueError):
@@ -53,8 +58,12 @@ class Calibration:
 class IrradianceModel:
     """Clear-sky model choice and the local adjustment of docs/model.md §4.1."""
 
-    edition: str
+    clear_sky: str  # "ashrae" or "ineichen"
+    edition: str | None  # ASHRAE edition of the τ values (ashrae only)
     tau_override: tuple[float, float] | None  # (τ_b, τ_d) or None for the climate table
+    linke_turbidity: tuple[float, ...] | None  # 12 mid-month T_L (ineichen only)
+    nominal_bias_wm2: tuple[float, float]  # ν₀ of DNI and DHI, before any σ-shift
+    nominal_sigma_wm2: tuple[float, float]  # σ of DNI and DHI, before any σ-shift
     bias_dni_wm2: float  # ν_b (already shifted by α_σ σ_b when sigma_shift is set)
     bias_dhi_wm2: float
     sigma_dni_wm2: float  # σ used with random ξ; 0 when the deterministic shift is used
@@ -68,8 +77,9 @@ class MissionSetup:
     """Everything a mission batch needs, resolved from a request (parameter objects only)."""
 
     request: MissionRequest
-    start_date: dt.date
+    start_date: dt.date  # in LST
     start_lst_h: float
+    start_clock: StartClock
     latitude_deg: float
     longitude_deg: float
     standard_meridian_deg: float
@@ -90,6 +100,7 @@ class MissionSetup:
     pv_efficiency_rel: float
     seed: int
     profile: FlightProfile
+    notes: tuple[str, ...] = ()  # what the result's warnings say about the resolution (fallbacks)
 
     def day_and_lst(self, t_s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Day of year and local standard time [h] at mission time ``t_s`` (crosses midnight)."""
@@ -125,6 +136,15 @@ class MissionSetup:
             shape = np.shape(day_of_year)
             return np.full(shape, tau_b), np.full(shape, tau_d)
         return self.climate.optical_depths(day_of_year)
+
+    def clear_sky_irradiance(self, altitude_rad, day_of_year) -> tuple[np.ndarray, np.ndarray]:
+        """Clear-sky DNI and DHI [W m-2] of the setup's model: ASHRAE or Ineichen–Perez (docs/model.md §4.1)."""
+        irr = self.irradiance
+        if irr.clear_sky == "ineichen":
+            linke = mid_month_interp(day_of_year, irr.linke_turbidity)
+            return clearsky.ineichen_perez(altitude_rad, day_of_year, linke, self.elevation_m)
+        tau_b, tau_d = self.optical_depths(day_of_year)
+        return clearsky.clear_sky_irradiance(altitude_rad, day_of_year, tau_b, tau_d, irr.edition)
 
 
 def mission_clock(start_date: dt.date, start_lst_h: float, t_s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
@@ -207,7 +227,7 @@ def profile_inputs(request: MissionRequest) -> ProfileInputs:
         aircraft=aircraft,
         trajectory=trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s),
         airspeed_ms=mission.airspeed_ms,
-        altitude_msl_m=request.location.elevation_m + mission.altitude_agl_m,
+        altitude_msl_m=site_elevation_m(request.location) + mission.altitude_agl_m,
         latitude_deg=request.location.latitude_deg,
         fidelity=mission.fidelity,
     )
@@ -253,33 +273,99 @@ def check_request(request: MissionRequest) -> None:
         raise RequestError(tuple(err.field.split(".")), err.message) from err
 
 
+def site_elevation_m(location: Location) -> float:
+    """The site's ground elevation [m]: the request's, else looked up (pvlib's map, docs/model.md §4.1)."""
+    if location.elevation_m is not None:
+        return location.elevation_m
+    return site.elevation_m(location.latitude_deg, location.longitude_deg)
+
+
+def site_climate(location: Location) -> Climate:
+    """The climate of a request's site: the named or inlined record, else the fallback (docs/model.md §4.3)."""
+    record = location.climate
+    if isinstance(record, ClimateRecord):
+        return record.climate()
+    if isinstance(record, str):
+        return load_climate(record)
+    return fallback_climate(site_elevation_m(location))
+
+
+def local_adjustment(request: MissionRequest, climate: Climate) -> tuple[float, float, float, float]:
+    """(ν₀,b, ν₀,d, σ_b, σ_d) [W m-2]: the request's, else the climate record's, else 0 (docs/model.md §4.1)."""
+    irr = request.irradiance
+    pairs = (
+        (irr.bias_dni_wm2, climate.bias_dni_wm2),
+        (irr.bias_dhi_wm2, climate.bias_dhi_wm2),
+        (irr.sigma_dni_wm2, climate.sigma_dni_wm2),
+        (irr.sigma_dhi_wm2, climate.sigma_dhi_wm2),
+    )
+    bias_b, bias_d, sigma_b, sigma_d = (
+        given if given is not None else (recorded if recorded is not None else 0.0) for given, recorded in pairs
+    )
+    return bias_b, bias_d, sigma_b, sigma_d
+
+
+def clear_sky_model(request: MissionRequest, climate: Climate) -> str:
+    """``irradiance.model``, or by default ashrae where τ is known (given or the record's), else ineichen."""
+    irr = request.irradiance
+    if irr.model is not None:
+        return irr.model
+    return "ashrae" if irr.tau_b is not None or climate.tau_b is not None else "ineichen"
+
+
 def _irradiance(request: MissionRequest, climate: Climate) -> IrradianceModel:
     irr = request.irradiance
-    bias_b, bias_d = irr.bias_dni_wm2, irr.bias_dhi_wm2
-    sigma_b, sigma_d = irr.sigma_dni_wm2, irr.sigma_dhi_wm2
+    model = clear_sky_model(request, climate)
+    tau = None if irr.tau_b is None else (irr.tau_b, irr.tau_d)
+    if model == "ashrae" and tau is None and climate.tau_b is None:
+        raise RequestError(
+            ("irradiance", "model"),
+            "ashrae needs τ: give irradiance.tau_b and tau_d, a climate record with an ASHRAE τ table, or use ineichen",
+        )
+    linke = None
+    if model == "ineichen":
+        loc = request.location
+        linke = (
+            tuple(float(v) for v in climate.linke_turbidity)
+            if climate.linke_turbidity is not None
+            else site.linke_turbidity_monthly(loc.latitude_deg, loc.longitude_deg)
+        )
+    bias_b, bias_d, sigma_b, sigma_d = local_adjustment(request, climate)
+    nominal = ((bias_b, bias_d), (sigma_b, sigma_d))
     if irr.sigma_shift is not None:
         # Deterministic confidence-band shift ν = ν₀ + α_σ σ, no random draw (docs/model.md §4.1).
         bias_b = float(clearsky.sigma_shifted_bias(bias_b, sigma_b, irr.sigma_shift))
         bias_d = float(clearsky.sigma_shifted_bias(bias_d, sigma_d, irr.sigma_shift))
         sigma_b = sigma_d = 0.0
-    tau = None if irr.tau_b is None else (irr.tau_b, irr.tau_d)
     return IrradianceModel(
-        edition=irr.ashrae_edition or climate.edition,
+        clear_sky=model,
+        edition=(irr.ashrae_edition or climate.edition or DEFAULT_ASHRAE_EDITION) if model == "ashrae" else None,
         tau_override=tau,
+        linke_turbidity=linke,
+        nominal_bias_wm2=nominal[0],
+        nominal_sigma_wm2=nominal[1],
         bias_dni_wm2=bias_b,
         bias_dhi_wm2=bias_d,
         sigma_dni_wm2=sigma_b,
         sigma_dhi_wm2=sigma_d,
-        albedo0=irr.albedo,
-        albedo_roughness=irr.albedo_roughness,
+        albedo0=climate.albedo0 if irr.albedo is None else irr.albedo,
+        albedo_roughness=climate.albedo_roughness if irr.albedo_roughness is None else irr.albedo_roughness,
     )
+
+
+def _notes(request: MissionRequest) -> tuple[str, ...]:
+    temp = request.temperature
+    if request.location.climate is None and (temp.t_min_c is None or temp.t_max_c is None):
+        return (FALLBACK_TEMPERATURE_WARNING,)
+    return ()
 
 
 def prepare(request: MissionRequest) -> MissionSetup:
     """Resolve a validated request into a :class:`MissionSetup` (builds or loads the flight profile)."""
     check_request(request)
     loc = request.location
-    climate = load_climate(loc.climate)
+    climate = site_climate(loc)
+    start = request.start_clock()
     design = request.design
     aircraft = load_aircraft(design.aircraft)
     calibration = read_calibration(design.aircraft)
@@ -292,12 +378,13 @@ def prepare(request: MissionRequest) -> MissionSetup:
     mission = request.mission
     return MissionSetup(
         request=request,
-        start_date=request.date,
-        start_lst_h=request.start_hours,
+        start_date=start.lst_date,
+        start_lst_h=start.lst_h,
+        start_clock=start,
         latitude_deg=loc.latitude_deg,
         longitude_deg=loc.longitude_deg,
-        standard_meridian_deg=loc.standard_meridian_deg,
-        elevation_m=loc.elevation_m,
+        standard_meridian_deg=start.standard_meridian_deg,
+        elevation_m=site_elevation_m(loc),
         climate=climate,
         irradiance=_irradiance(request, climate),
         clouds=cloud_params(request.clouds) if request.clouds.enabled else None,
@@ -316,6 +403,7 @@ def prepare(request: MissionRequest) -> MissionSetup:
         pv_efficiency_rel=request.uncertainty.pv_efficiency_rel,
         seed=request.monte_carlo.seed,
         profile=flight_profile(request),
+        notes=_notes(request),
     )
 
 
@@ -329,11 +417,15 @@ __all__ = [
     "RequestError",
     "cell_efficiency_ref",
     "check_request",
+    "clear_sky_model",
     "cloud_params",
     "flight_profile",
+    "local_adjustment",
     "mission_clock",
     "prepare",
     "profile_inputs",
     "read_calibration",
+    "site_climate",
+    "site_elevation_m",
     "trajectory_for",
 ]

@@ -176,8 +176,13 @@ def summarize(
         request=request.model_dump(mode="json"),
         request_hash=request.request_hash(),
         model_version=MODEL_VERSION,
+        start_time_lst=setup.start_clock.lst_hhmm,
+        start_time_local=setup.start_clock.local_hhmm,
+        start_date_local=setup.start_clock.local_date.isoformat(),
+        utc_offset=setup.start_clock.utc_offset,
+        standard_meridian_deg=setup.start_clock.standard_meridian_deg,
         engine=engine,
-        warnings=list(setup.profile.warnings if warnings is None else warnings),
+        warnings=[*(setup.profile.warnings if warnings is None else warnings), *setup.notes],
         timings_s=dict(timings_s or {}),
     )
 

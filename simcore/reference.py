@@ -45,8 +45,7 @@ def simulate_run(setup: MissionSetup, draws: RunDraws, index: int) -> tuple[floa
         day, lst_h = mission_clock(setup.start_date, setup.start_lst_h, t_s)
         lat_deg = math.degrees(float(latitude_after_north_rad(lat0_rad, float(seg.north_m[j]))))
         altitude, azimuth = sun.solar_position(day, lst_h, lat_deg, setup.longitude_deg, setup.standard_meridian_deg)
-        tau_b, tau_d = setup.optical_depths(day)
-        dni, dhi = clearsky.clear_sky_irradiance(altitude, day, tau_b, tau_d, irr.edition)
+        dni, dhi = setup.clear_sky_irradiance(altitude, day)
         dni_hat, dhi_hat = clearsky.adjusted_irradiance(
             dni, dhi, altitude, irr.bias_dni_wm2, irr.bias_dhi_wm2, irr.sigma_dni_wm2, irr.sigma_dhi_wm2, xi_b, xi_d
         )

@@ -11,6 +11,7 @@ from __future__ import annotations
 import datetime as dt
 import hashlib
 import json
+import math
 from typing import Annotated, Literal
 
 from pydantic import (
@@ -22,6 +23,8 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from simcore import clock
+from simcore.climates import ClimateRecord, builtin_names
 from simcore.data import available
 
 #: Cloud-type presets of docs/model.md §4.2: (k_min,DNI, k_max,DHI).
@@ -41,12 +44,6 @@ def hhmm_to_hours(value: str) -> float:
     return int(hours) + int(minutes) / 60.0
 
 
-def hours_to_hhmm(hours: float) -> str:
-    """Decimal hours → ``"HH:MM"`` (rounded to the minute, wrapped to one day)."""
-    total = int(round(hours * 60.0)) % (24 * 60)
-    return f"{total // 60:02d}:{total % 60:02d}"
-
-
 class _Block(BaseModel):
     """Base of every request block: unknown fields are errors, values are immutable."""
 
@@ -57,41 +54,109 @@ def _field_error(message: str) -> PydanticCustomError:
     return PydanticCustomError("value_error", message)
 
 
+#: The default site (the study's): where ``climate`` and ``elevation_m`` default to its record's.
+DEFAULT_SITE_DEG = (52.2297, 21.0122)
+#: Distance from the default site within which it is "the same site" [km].
+DEFAULT_SITE_RADIUS_KM = 50.0
+
+
+def _distance_km(lat1: float, lon1: float, lat2: float, lon2: float) -> float:
+    """Great-circle distance on a 6371-km sphere (haversine) [km]."""
+    p1, p2 = math.radians(lat1), math.radians(lat2)
+    a = math.sin((p2 - p1) / 2) ** 2 + math.cos(p1) * math.cos(p2) * math.sin(math.radians(lon2 - lon1) / 2) ** 2
+    return 2.0 * 6371.0 * math.asin(math.sqrt(min(a, 1.0)))
+
+
 class Location(_Block):
     name: str = Field("Warsaw", max_length=200)
     latitude_deg: float = Field(52.2297, ge=-89.0, le=89.0, description="geodetic latitude, north positive")
     longitude_deg: float = Field(21.0122, ge=-180.0, le=180.0, description="east positive")
-    standard_meridian_deg: float = Field(
-        15.0, ge=-180.0, le=180.0, description="meridian of the local standard time (no daylight saving)"
+    standard_meridian_deg: float | None = Field(
+        None,
+        ge=-180.0,
+        le=180.0,
+        description=(
+            "meridian of the local standard time (no daylight saving); null = 15° × the standard UTC offset "
+            "of timezone, or of the nautical zone of the longitude without one"
+        ),
     )
-    elevation_m: float = Field(106.0, ge=-430.0, le=6000.0, description="ground elevation above sea level")
-    climate: str = Field("warsaw", description="built-in climate record (τ table, temperatures)")
+    timezone: str | None = Field(
+        None, description="IANA time zone of the operator's clock, e.g. 'Europe/Warsaw' (daylight saving included)"
+    )
+    elevation_m: float | None = Field(
+        106.0, ge=-430.0, le=6000.0, description="ground elevation above sea level; null = looked up for the site"
+    )
+    climate: str | ClimateRecord | None = Field(
+        "warsaw",
+        description=(
+            "climate record: a built-in or stored name, or the record itself; null = none (clear sky by "
+            "irradiance.model, local bias 0, fallback temperature). Away from the default site (more than "
+            "50 km from Warsaw) climate and elevation_m default to null"
+        ),
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _site_defaults(cls, data: object) -> object:
+        # Warsaw's record and elevation are the defaults of Warsaw only: a site given elsewhere
+        # without a climate gets the clear-sky climatology and the looked-up elevation.
+        if not isinstance(data, dict) or not ({"latitude_deg", "longitude_deg"} & data.keys()):
+            return data
+        try:
+            lat = float(data.get("latitude_deg", DEFAULT_SITE_DEG[0]))
+            lon = float(data.get("longitude_deg", DEFAULT_SITE_DEG[1]))
+        except (TypeError, ValueError):
+            return data
+        if _distance_km(lat, lon, *DEFAULT_SITE_DEG) <= DEFAULT_SITE_RADIUS_KM:
+            return data
+        return {"climate": None, "elevation_m": None, **data}
 
     @field_validator("climate")
     @classmethod
-    def _known_climate(cls, value: str) -> str:
-        known = available("climates")
-        if value not in known:
-            raise _field_error(f"unknown climate {value!r}; allowed: {', '.join(known)}")
+    def _known_climate(cls, value: str | ClimateRecord | None) -> str | ClimateRecord | None:
+        if isinstance(value, str):
+            known = builtin_names()
+            if value not in known:
+                raise _field_error(
+                    f"unknown climate {value!r}; allowed: {', '.join(known)} or a stored record (GET /api/v1/climates)"
+                )
+        return value
+
+    @field_validator("timezone")
+    @classmethod
+    def _known_zone(cls, value: str | None) -> str | None:
+        if value is not None:
+            try:
+                clock.time_zone(value)
+            except clock.ClockError as err:
+                raise _field_error(err.message) from err
         return value
 
 
 class Irradiance(_Block):
-    model: Literal["ashrae"] = "ashrae"
+    model: Literal["ashrae", "ineichen"] | None = Field(
+        None,
+        description=(
+            "clear-sky model: ashrae (τ from the climate record or given), ineichen (Ineichen–Perez with the "
+            "site's monthly Linke turbidity); null = ashrae where τ is known, else ineichen"
+        ),
+    )
     ashrae_edition: Literal["2009", "2013", "2017"] | None = Field(
         None, description="exponent set; null = the edition of the climate record's τ table"
     )
     tau_b: float | None = Field(None, gt=0.0, le=2.0, description="beam pseudo-optical depth; null = climate table")
     tau_d: float | None = Field(None, gt=0.0, le=5.0, description="diffuse pseudo-optical depth; null = climate table")
-    bias_dni_wm2: float = Field(50.0, ge=-500.0, le=500.0)
-    bias_dhi_wm2: float = Field(10.0, ge=-500.0, le=500.0)
-    sigma_dni_wm2: float = Field(40.0, ge=0.0, le=500.0)
-    sigma_dhi_wm2: float = Field(5.0, ge=0.0, le=500.0)
+    bias_dni_wm2: float | None = Field(None, ge=-500.0, le=500.0, description="ν₀,b; null = the record's, else 0")
+    bias_dhi_wm2: float | None = Field(None, ge=-500.0, le=500.0, description="ν₀,d; null = the record's, else 0")
+    sigma_dni_wm2: float | None = Field(None, ge=0.0, le=500.0, description="σ_b; null = the record's, else 0")
+    sigma_dhi_wm2: float | None = Field(None, ge=0.0, le=500.0, description="σ_d; null = the record's, else 0")
     sigma_shift: float | None = Field(
         None, ge=-5.0, le=5.0, description="null: random draw per run; a number: deterministic shift ν₀ + α_σ σ"
     )
-    albedo: float = Field(0.24, ge=0.0, le=1.0)
-    albedo_roughness: float = Field(0.4, ge=0.0, le=2.0, description="Briegleb d_r")
+    albedo: float | None = Field(None, ge=0.0, le=1.0, description="Briegleb α₀; null = the record's, else 0.24")
+    albedo_roughness: float | None = Field(
+        None, ge=0.0, le=2.0, description="Briegleb d_r; null = the record's, else 0.4"
+    )
 
     @model_validator(mode="after")
     def _tau_pair(self) -> Irradiance:
@@ -236,8 +301,15 @@ class MissionRequest(_Block):
 
     label: str | None = Field(None, max_length=500, description="free text, not part of the request hash")
     location: Location = Location()
-    date: dt.date = dt.date(2026, 7, 15)
-    start_time_lst: HHMM = "12:00"
+    date: dt.date = Field(
+        dt.date(2026, 7, 15), description="date of the start: on the operator's clock with start_time_local, else LST"
+    )
+    start_time_lst: HHMM | None = Field(
+        None, description="start in local standard time; 12:00 when neither this nor start_time_local is given"
+    )
+    start_time_local: HHMM | None = Field(
+        None, description="start on the operator's clock in location.timezone (daylight saving included)"
+    )
     required_duration_min: float = Field(40.0, gt=0.0, le=72 * 60.0)
     irradiance: Irradiance = Irradiance()
     clouds: Clouds = Clouds()
@@ -247,9 +319,46 @@ class MissionRequest(_Block):
     uncertainty: Uncertainty = Uncertainty()
     monte_carlo: MonteCarlo = MonteCarlo()
 
-    @property
-    def start_hours(self) -> float:
-        return hhmm_to_hours(self.start_time_lst)
+    @model_validator(mode="before")
+    @classmethod
+    def _default_start(cls, data: object) -> object:
+        if isinstance(data, dict) and data.get("start_time_lst") is None and data.get("start_time_local") is None:
+            return {**data, "start_time_lst": "12:00"}
+        return data
+
+    @model_validator(mode="after")
+    def _start_clock(self) -> MissionRequest:
+        if self.start_time_lst is not None and self.start_time_local is not None:
+            raise _field_error("give start_time_lst or start_time_local, not both")
+        if self.start_time_local is not None:
+            if self.location.timezone is None:
+                raise _field_error("start_time_local needs location.timezone (an IANA name such as 'Europe/Warsaw')")
+            try:
+                self.start_clock()
+            except clock.ClockError as err:
+                raise _field_error(str(err)) from err
+        return self
+
+    def start_clock(self) -> clock.StartClock:
+        """The start on both clocks, LST and the operator's (docs/model.md §4.5).
+
+        Raises
+        ------
+        simcore.clock.ClockError
+            For a clock time that does not exist in the zone on the date.
+        """
+        loc = self.location
+        if self.start_time_local is not None:
+            return clock.start_from_local(
+                self.date,
+                hhmm_to_hours(self.start_time_local),
+                loc.timezone,
+                loc.standard_meridian_deg,
+                loc.longitude_deg,
+            )
+        return clock.start_from_lst(
+            self.date, hhmm_to_hours(self.start_time_lst), loc.timezone, loc.standard_meridian_deg, loc.longitude_deg
+        )
 
     def canonical_json(self) -> str:
         """The request with every default filled in, as sorted compact JSON (label excluded)."""
@@ -263,6 +372,10 @@ class MissionRequest(_Block):
     def with_overrides(self, **blocks: dict) -> MissionRequest:
         """A validated copy with some blocks' fields replaced, e.g. ``monte_carlo={"runs": 20}``."""
         data = self.model_dump(mode="json")
+        # One start clock at a time: overriding one clears the other.
+        for given, other in (("start_time_lst", "start_time_local"), ("start_time_local", "start_time_lst")):
+            if blocks.get(given) is not None:
+                data[other] = None
         for block, values in blocks.items():
             if isinstance(data.get(block), dict):
                 data[block] = {**data[block], **values}

@@ -55,6 +55,13 @@ class MissionResult(_Out):
     request: dict
     request_hash: str
     model_version: str
+    start_time_lst: str | None = Field(None, description="the start in local standard time, HH:MM")
+    start_time_local: str | None = Field(
+        None, description="the start on the operator's clock (location.timezone; the LST without one), HH:MM"
+    )
+    start_date_local: str | None = Field(None, description="the start's date on the operator's clock")
+    utc_offset: str | None = Field(None, description="offset of the operator's clock from UTC at the start, ±HH:MM")
+    standard_meridian_deg: float | None = Field(None, description="the meridian of the LST used [deg]")
     engine: str = "fast"
     warnings: list[str] = []
     timings_s: dict[str, float] = {}

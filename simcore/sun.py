@@ -136,5 +136,6 @@ def sunrise_sunset_lst_h(
     lat = np.deg2rad(np.asarray(latitude_deg, dtype=float))
     half_day_h = np.rad2deg(np.arccos(np.clip(-np.tan(delta) * np.tan(lat), -1.0, 1.0))) / DEGREES_PER_HOUR
     # LST of solar noon: the AST shift of apparent_solar_time_h, inverted.
-    noon_lst_h = 12.0 - apparent_solar_time_h(0.0, day_of_year, longitude_deg, standard_meridian_deg)
+    # Wrapped into the day: east of the date line a zone's meridian may lie a day away (l_ST > 180°).
+    noon_lst_h = np.mod(12.0 - apparent_solar_time_h(0.0, day_of_year, longitude_deg, standard_meridian_deg), 24.0)
     return noon_lst_h - half_day_h, noon_lst_h + half_day_h

@@ -21,18 +21,25 @@ from typing import Any
 import numpy as np
 
 from simcore.jobs import MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
+from simcore.mission import local_adjustment, site_climate
 from simcore.montecarlo import simulate_runs
-from simcore.request import MissionRequest
+from simcore.request import MissionRequest, hhmm_to_hours
 from simcore.statistics import wilson_interval
 from simcore.studies.kinds import StudyKind
 from simcore.studies.request import StudyRequest
-from simcore.studies.start_times import daylight_starts_min, hhmm, sunrise_sunset_min
+from simcore.studies.start_times import daylight_starts_min, hhmm, local_hhmm, sunrise_sunset_min
+
+
+def hhmm_to_minutes(value: str) -> float:
+    """``"HH:MM"`` → minutes after midnight."""
+    return hhmm_to_hours(value) * 60.0
 
 
 def is_deterministic(request: MissionRequest) -> bool:
     """Whether every run of the request is the same flight (clear sky, no draw of ξ, α_b or α_PV)."""
     irr = request.irradiance
-    no_xi = irr.sigma_shift is not None or (irr.sigma_dni_wm2 == 0.0 and irr.sigma_dhi_wm2 == 0.0)
+    _, _, sigma_b, sigma_d = local_adjustment(request, site_climate(request.location))
+    no_xi = irr.sigma_shift is not None or (sigma_b == 0.0 and sigma_d == 0.0)
     no_multipliers = request.uncertainty.battery_rel == 0.0 and request.uncertainty.pv_efficiency_rel == 0.0
     return not request.clouds.enabled and no_xi and no_multipliers
 
@@ -76,6 +83,7 @@ def best_start(
         scan.append(
             {
                 "start_lst": start,
+                "start_local": local_hhmm(request.date, hhmm_to_minutes(start), request.location),
                 "flight_time_min": float(np.median(ft)),
                 "success_probability": successes / runs,
                 "success_ci95": [float(low[0]), float(high[0])],
@@ -93,7 +101,9 @@ def best_start(
         "step_min": step_min,
         "sunrise_lst": hhmm(rise),
         "sunset_lst": hhmm(sets),
+        "timezone": request.location.timezone,
         "best_start_lst": None,
+        "best_start_local": None,
         "flight_time_min": None,
         "success_probability": None,
         "scan": scan,
@@ -106,6 +116,7 @@ def best_start(
             best = max(scan, key=lambda s: (s["success_probability"], s["flight_time_min"]))
         out.update(
             best_start_lst=best["start_lst"],
+            best_start_local=best["start_local"],
             flight_time_min=best["flight_time_min"],
             success_probability=best["success_probability"],
         )

@@ -143,8 +143,7 @@ def sky_table(setup: MissionSetup, dates: Sequence[dt.date], span_s: float, step
     altitude, azimuth = sun.solar_position(
         day, lst_h, setup.latitude_deg, setup.longitude_deg, setup.standard_meridian_deg
     )
-    tau_b, tau_d = setup.optical_depths(day)
-    dni, dhi = clearsky.clear_sky_irradiance(altitude, day, tau_b, tau_d, setup.irradiance.edition)
+    dni, dhi = setup.clear_sky_irradiance(altitude, day)
     ground_c = setup.flight_air_temperature_c(day, lst_h, np.full(day.size, setup.elevation_m))
     cos_alt = np.cos(altitude)
     columns = [cos_alt * np.cos(azimuth), cos_alt * np.sin(azimuth), np.sin(altitude), dni, dhi, ground_c]
@@ -266,9 +265,9 @@ def fly_clear_sky(
     max_steps = int(round(setup.max_duration_s / blocks.step_s))
     if starts.min() < 0.0 or start_s.max() + max_steps * blocks.step_s + blocks.step_s > sky.span_s:
         raise ValueError("the sky table does not cover every mission of the batch: it is too short")
-    irr = setup.request.irradiance
-    off_b = clearsky.sigma_shifted_bias(irr.bias_dni_wm2, irr.sigma_dni_wm2, shifts)
-    off_d = clearsky.sigma_shifted_bias(irr.bias_dhi_wm2, irr.sigma_dhi_wm2, shifts)
+    (bias_b, bias_d), (sigma_b, sigma_d) = setup.irradiance.nominal_bias_wm2, setup.irradiance.nominal_sigma_wm2
+    off_b = clearsky.sigma_shifted_bias(bias_b, sigma_b, shifts)
+    off_d = clearsky.sigma_shifted_bias(bias_d, sigma_d, shifts)
     pack = setup.battery
     it0, _, _, v0 = battery.initial_state(pack, setup.initial_soc)
     p = setup.pv

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from simcore import sun
+from simcore import clock, sun
 from simcore.request import Location
 
 MINUTES_PER_DAY = 24 * 60
@@ -34,9 +34,8 @@ def dates_of_year(year: int, day_step: int = 1) -> list[dt.date]:
 
 def sunrise_sunset_min(date: dt.date, location: Location) -> tuple[float, float]:
     """Sunrise and sunset of ``date`` at ``location`` in minutes after 00:00 LST."""
-    rise_h, set_h = sun.sunrise_sunset_lst_h(
-        day_of_year(date), location.latitude_deg, location.longitude_deg, location.standard_meridian_deg
-    )
+    meridian = clock.site_meridian_deg(location.standard_meridian_deg, location.timezone, location.longitude_deg, date)
+    rise_h, set_h = sun.sunrise_sunset_lst_h(day_of_year(date), location.latitude_deg, location.longitude_deg, meridian)
     return float(rise_h) * 60.0, float(set_h) * 60.0
 
 
@@ -51,6 +50,12 @@ def daylight_starts_min(date: dt.date, location: Location, step_min: int) -> np.
     first = max(math.ceil(rise / step_min - 1e-9) * step_min, 0)
     last = min(math.floor(sets / step_min + 1e-9) * step_min, MINUTES_PER_DAY - 1)
     return np.arange(first, last + 1, step_min, dtype=np.int64)
+
+
+def local_hhmm(date: dt.date, minutes_lst: float, location: Location) -> str:
+    """A time of ``date`` given in minutes after 00:00 LST, on the operator's clock (docs/model.md §4.5)."""
+    meridian = clock.site_meridian_deg(location.standard_meridian_deg, location.timezone, location.longitude_deg, date)
+    return clock.lst_to_local_hhmm(date, minutes_lst / 60.0, location.timezone, meridian)
 
 
 def hhmm(minutes: float) -> str:
