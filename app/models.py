@@ -228,8 +228,24 @@ class Worker(Base):
     __table_args__ = (Index("ix_workers_heartbeat_at", "heartbeat_at"),)
 
 
+class ClimateRow(Base):
+    """A stored climate record (:class:`simcore.climates.ClimateRecord`): named once, never changed.
+
+    ``content`` is the record as validated (every default filled in), ``content_hash`` its hash, so
+    submitting the same record again is recognised without comparing JSON.
+    """
+
+    __tablename__ = "climates"
+
+    name: Mapped[str] = mapped_column(String(64), primary_key=True)
+    content: Mapped[dict[str, Any]] = mapped_column(JSON)
+    content_hash: Mapped[str] = mapped_column(String(80))
+    created_at: Mapped[dt.datetime]
+
+
 jobs = Job.__table__
 units = Unit.__table__
 unit_payloads = UnitPayload.__table__
 job_results = JobResult.__table__
 workers = Worker.__table__
+climates = ClimateRow.__table__

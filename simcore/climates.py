@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from functools import cache
 from typing import Annotated, Literal
 
@@ -34,6 +35,9 @@ FALLBACK_DIURNAL_RANGE_K = 10.0
 #: Briegleb land-surface albedo of a site without a record (the Warsaw record's values).
 FALLBACK_ALBEDO0 = 0.24
 FALLBACK_ROUGHNESS = 0.4
+
+#: The form of a record name.
+CLIMATE_NAME = re.compile(r"[a-z0-9][a-z0-9_.-]{0,63}")
 
 Monthly = Annotated[list[float], Field(min_length=12, max_length=12, description="12 monthly values, January first")]
 PositiveMonthly = Annotated[
@@ -97,7 +101,7 @@ class RecordIrradiance(_Record):
 class ClimateRecord(_Record):
     """A named, immutable climate record (INTERFACE.md "Anywhere on Earth")."""
 
-    name: str = Field(pattern=r"^[a-z0-9][a-z0-9_.-]{0,63}$", description="lower-case name, taken once")
+    name: str = Field(pattern=f"^{CLIMATE_NAME.pattern}$", description="lower-case name, taken once")
     description: str = Field("", max_length=500)
     source: str = Field("", max_length=2000)
     site: RecordSite | None = None

@@ -23,7 +23,7 @@ from simcore import clearsky, patterns, site, temperature
 from simcore.aircraft.model import Aircraft, load_aircraft
 from simcore.battery import BatteryParams, load_battery
 from simcore.climate import Climate, load_climate, mid_month_interp
-from simcore.climates import FALLBACK_TEMPERATURE_WARNING, ClimateRecord, fallback_climate
+from simcore.climates import FALLBACK_TEMPERATURE_WARNING, ClimateRecord, builtin_names, fallback_climate
 from simcore.clock import StartClock
 from simcore.clouds import CloudParams
 from simcore.data import load_record
@@ -265,7 +265,20 @@ def cell_efficiency_ref(design: Design, calibration: Calibration, pv: PVParams) 
 
 
 def check_request(request: MissionRequest) -> None:
-    """Checks that need the model (trajectory geometry); raises :class:`RequestError` naming the field."""
+    """Checks that need the model (climate, trajectory geometry); raises :class:`RequestError` naming the field."""
+    climate = request.location.climate
+    if isinstance(climate, str) and climate not in builtin_names():
+        raise RequestError(
+            ("location", "climate"),
+            f"unknown climate {climate!r}; built-in: {', '.join(builtin_names())}, or a stored record "
+            "(GET /api/v1/climates)",
+        )
+    irr = request.irradiance
+    if irr.model == "ashrae" and irr.tau_b is None and site_climate(request.location).tau_b is None:
+        raise RequestError(
+            ("irradiance", "model"),
+            "ashrae needs τ: give irradiance.tau_b and tau_d, a climate record with an ASHRAE τ table, or use ineichen",
+        )
     turn = load_aircraft(request.design.aircraft).turn
     try:
         trajectory_for(request.mission, turn.bank_rad, turn.roll_rate_rad_s)
@@ -317,11 +330,6 @@ def _irradiance(request: MissionRequest, climate: Climate) -> IrradianceModel:
     irr = request.irradiance
     model = clear_sky_model(request, climate)
     tau = None if irr.tau_b is None else (irr.tau_b, irr.tau_d)
-    if model == "ashrae" and tau is None and climate.tau_b is None:
-        raise RequestError(
-            ("irradiance", "model"),
-            "ashrae needs τ: give irradiance.tau_b and tau_d, a climate record with an ASHRAE τ table, or use ineichen",
-        )
     linke = None
     if model == "ineichen":
         loc = request.location

@@ -24,7 +24,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from simcore import clock
-from simcore.climates import ClimateRecord, builtin_names
+from simcore.climates import CLIMATE_NAME, ClimateRecord
 from simcore.data import available
 
 #: Cloud-type presets of docs/model.md §4.2: (k_min,DNI, k_max,DHI).
@@ -109,17 +109,14 @@ class Location(_Block):
             return data
         if _distance_km(lat, lon, *DEFAULT_SITE_DEG) <= DEFAULT_SITE_RADIUS_KM:
             return data
-        return {"climate": None, "elevation_m": None, **data}
+        return {"name": f"{lat:.4f}, {lon:.4f}", "climate": None, "elevation_m": None, **data}
 
     @field_validator("climate")
     @classmethod
-    def _known_climate(cls, value: str | ClimateRecord | None) -> str | ClimateRecord | None:
-        if isinstance(value, str):
-            known = builtin_names()
-            if value not in known:
-                raise _field_error(
-                    f"unknown climate {value!r}; allowed: {', '.join(known)} or a stored record (GET /api/v1/climates)"
-                )
+    def _climate_name(cls, value: str | ClimateRecord | None) -> str | ClimateRecord | None:
+        # A stored record's name is resolved (inlined) by the service; here only its form is checked.
+        if isinstance(value, str) and not CLIMATE_NAME.fullmatch(value):
+            raise _field_error(f"climate must be a record name ({CLIMATE_NAME.pattern}) or a record, got {value!r}")
         return value
 
     @field_validator("timezone")

@@ -29,7 +29,7 @@ def test_empty_request_is_the_study_default_case():
     ("data", "loc"),
     [
         ({"location": {"latitude_deg": 95}}, ("location", "latitude_deg")),
-        ({"location": {"climate": "atlantis"}}, ("location", "climate")),
+        ({"location": {"climate": "Atlantis City"}}, ("location", "climate")),
         ({"date": "2026-02-30"}, ("date",)),
         ({"start_time_lst": "25:00"}, ("start_time_lst",)),
         ({"clouds": {"mean_cloudy_h": 0.2}}, ("clouds",)),
@@ -78,3 +78,13 @@ def test_with_overrides_revalidates():
     assert r.monte_carlo.runs == 20 and r.monte_carlo.seed == 1
     with pytest.raises(ValidationError):
         MissionRequest().with_overrides(design={"solar_coverage": -1})
+
+
+def test_unknown_climate_name_is_named_by_the_model_checks() -> None:
+    # The schema checks a name's form; whether a stored record has it is the service's question,
+    # so an unknown name is refused by check_request (422 / exit 2 as every model check).
+    from simcore.mission import RequestError, check_request
+
+    with pytest.raises(RequestError) as info:
+        check_request(MissionRequest.model_validate({"location": {"climate": "atlantis"}}))
+    assert info.value.loc == ("location", "climate")

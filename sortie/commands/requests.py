@@ -9,6 +9,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from simcore.climates import builtin_names
 from simcore.mission import RequestError, check_request
 from simcore.request import MissionRequest
 
@@ -29,6 +30,24 @@ def describe_validation_error(err: ValidationError) -> str:
         shown = "" if isinstance(given, dict) or problem["type"] == "missing" else f" (got {given!r})"
         lines.append(f"  {loc}: {problem['msg']}{shown}")
     return "invalid request:\n" + "\n".join(lines)
+
+
+def _with_stored_climate(request: MissionRequest) -> MissionRequest:
+    """A request naming a stored climate record, with the record of the configured database inlined."""
+    name = request.location.climate
+    if not isinstance(name, str) or name in builtin_names():
+        return request
+    from app.climates import ClimateStore, UnknownClimate, with_stored_climate
+    from app.db import create_db_engine
+    from app.settings import load_settings
+
+    try:
+        return with_stored_climate(request, ClimateStore(create_db_engine(load_settings())))
+    except UnknownClimate as err:
+        raise InvalidRequest(
+            f"invalid request:\n  location.climate: unknown climate {name!r}: neither built-in nor stored "
+            "(sortie climate list)"
+        ) from err
 
 
 def load_request(source: str | None, overrides: dict[str, dict[str, Any]] | None = None) -> MissionRequest:
@@ -54,7 +73,7 @@ def load_request(source: str | None, overrides: dict[str, dict[str, Any]] | None
             current = {}
         data[block] = {**current, **values}
     try:
-        request = MissionRequest.model_validate(data)
+        request = _with_stored_climate(MissionRequest.model_validate(data))
         check_request(request)
     except ValidationError as err:
         raise InvalidRequest(describe_validation_error(err)) from err

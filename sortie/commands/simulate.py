@@ -62,7 +62,8 @@ def render_summary(request: MissionRequest, result: MissionResult) -> str:
     s = result.success
     lines = [
         f"{loc.name} {loc.latitude_deg:.4f}°, {loc.longitude_deg:.4f}° — "
-        f"{request.date} {request.start_time_lst} LST, {sky}",
+        f"{result.start_date_local or request.date} {result.start_time_local} local (UTC{result.utc_offset}) = "
+        f"{result.start_time_lst} LST, {sky}",
         f"design: {request.design.aircraft}, solar coverage {request.design.solar_coverage:g}, "
         f"battery {request.design.battery_capacity_ah:g} Ah; {request.mission.trajectory} at "
         f"{request.mission.airspeed_ms:g} m/s, {request.mission.altitude_agl_m:g} m AGL ({request.mission.fidelity})",

@@ -29,6 +29,23 @@ RULES = [
     ),
     ("elevation out of range", {"location": {"elevation_m": 7000}}, ["location", "elevation_m"]),
     ("unknown climate", {"location": {"climate": "atlantis"}}, ["location", "climate"]),
+    ("unknown time zone", {"location": {"timezone": "Europe/Atlantis"}}, ["location", "timezone"]),
+    ("start on the clock without a zone", {"start_time_local": "10:00"}, []),
+    (
+        "both start clocks",
+        {"location": {"timezone": "Europe/Warsaw"}, "start_time_lst": "12:00", "start_time_local": "10:00"},
+        [],
+    ),
+    (
+        "clock time skipped by daylight saving",
+        {"location": {"timezone": "Europe/Warsaw"}, "date": "2026-03-29", "start_time_local": "02:30"},
+        [],
+    ),
+    (
+        "ashrae with no τ anywhere",
+        {"location": {"latitude_deg": 40.4, "longitude_deg": -3.7}, "irradiance": {"model": "ashrae"}},
+        ["irradiance", "model"],
+    ),
     ("date that does not exist", {"date": "2026-02-30"}, ["date"]),
     ("start time not HH:MM", {"start_time_lst": "25:00"}, ["start_time_lst"]),
     ("required duration not positive", {"required_duration_min": 0}, ["required_duration_min"]),

@@ -11,6 +11,7 @@ from fastapi.responses import StreamingResponse
 
 from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
+from app.api.routes.climates import ClimateStoreDep, resolve_climate
 from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
 from simcore.jobs.mission import samples_of
 from simcore.montecarlo import RunSamples
@@ -39,9 +40,10 @@ _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "descr
     },
 )
 def submit_mission(
-    request: MissionRequest, response: Response, queue: QueueDep, settings: SettingsDep
+    request: MissionRequest, response: Response, queue: QueueDep, settings: SettingsDep, store: ClimateStoreDep
 ) -> MissionAccepted:
     """Queue a mission (202), or answer with an identical live or already computed one."""
+    request = resolve_climate(request, store)
     mission = jobs.submit(queue, settings, "mission", request, response)
     links = mission_links(mission.id)
     response.headers["Location"] = links.self

@@ -9,6 +9,7 @@ from fastapi.concurrency import run_in_threadpool
 
 from app.api import jobs
 from app.api.deps import QueueDep, SettingsDep, WriteAccess
+from app.api.routes.climates import ClimateStoreDep, resolve_climate
 from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
 from app.queue import JobQueue
 from simcore.studies.figures import study_figures
@@ -32,8 +33,11 @@ _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "descr
         413: {"model": Problem, "description": "request body too large"},
     },
 )
-def submit_study(study: StudyRequest, response: Response, queue: QueueDep, settings: SettingsDep) -> StudyAccepted:
+def submit_study(
+    study: StudyRequest, response: Response, queue: QueueDep, settings: SettingsDep, store: ClimateStoreDep
+) -> StudyAccepted:
     """Queue a study cut into work units (202), or answer with an identical live or already computed one."""
+    study = study.model_copy(update={"request": resolve_climate(study.request, store, ("request",))})
     view = jobs.submit(queue, settings, study.kind, study, response)
     links = study_links(view.id)
     response.headers["Location"] = links.self
