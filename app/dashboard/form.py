@@ -14,6 +14,8 @@ from typing import Any, Literal
 
 from pydantic import TypeAdapter
 
+from simcore.climates import builtin_names
+from simcore.clock import zone_names
 from simcore.data import available, load_record
 from simcore.request import CLOUD_PRESETS, HHMM, Location, MissionRequest
 
@@ -29,9 +31,12 @@ LABELS: dict[str, str] = {
     "location.latitude_deg": "Latitude",
     "location.longitude_deg": "Longitude",
     "location.standard_meridian_deg": "Standard meridian",
+    "location.timezone": "Time zone",
+    "location.climate": "Climate",
     "location.elevation_m": "Ground elevation",
     "date": "Date",
     "start_time_lst": "Start time (local standard time)",
+    "start_time_local": "Start time (clock time in the time zone)",
     "required_duration_min": "Required flight duration",
     "clouds.enabled": "Clear sky (no clouds)",
     "clouds.preset": "Cloud type",
@@ -100,6 +105,8 @@ class FormField:
     max_length: int | None = None
     description: str = ""
     inverted: bool = False
+    null_label: str = "default"
+    suggestions: tuple[str, ...] = ()
 
     @property
     def input_id(self) -> str:
@@ -273,11 +280,12 @@ SECTIONS: tuple[tuple[str, tuple[str, ...]], ...] = (
             "location.name",
             "location.latitude_deg",
             "location.longitude_deg",
-            "location.standard_meridian_deg",
+            "location.timezone",
+            "location.climate",
             "location.elevation_m",
         ),
     ),
-    ("Date and time", ("date", "start_time_lst", "required_duration_min")),
+    ("Date and time", ("date", "start_time_local", "required_duration_min")),
     ("Cloud forecast", ("clouds.enabled", "clouds.preset", "clouds.mean_cloudy_h", "clouds.mean_clear_h")),
     ("Design", ("design.solar_coverage", "design.battery_capacity_ah")),
     ("Monte Carlo", ("monte_carlo.runs", "monte_carlo.seed")),
@@ -294,13 +302,41 @@ def request_fields(request: MissionRequest | None = None) -> FormGroup:
     return _group(schema, schema, request.model_dump(mode="json"), "", "Mission request")
 
 
-def mission_form(request: MissionRequest | None = None, max_runs: int | None = None) -> MissionForm:
-    """The form of the new-mission page, valued from ``request`` (default: the study's case).
+#: The operator's clock of the default site: the form asks the start as clock time there.
+DEFAULT_TIMEZONE = "Europe/Warsaw"
+#: Label of the climate choice "no record" (docs/model.md §4.1: Ineichen–Perez with pvlib's Linke climatology).
+CLEAR_SKY_CLIMATOLOGY = "clear-sky climatology (Ineichen–Perez, no local bias)"
 
-    ``max_runs`` is the server's own cap on ``monte_carlo.runs`` when it is below the schema's.
+
+def form_default_request() -> MissionRequest:
+    """The study's default case on the operator's clock: Warsaw's zone, the start as clock time.
+
+    It answers what ``MissionRequest()`` answers: 13:00 CEST on 15 July is 12:00 LST of 15° E.
     """
-    everything = request_fields(request)
+    zoned = MissionRequest().with_overrides(location={"timezone": DEFAULT_TIMEZONE})
+    return zoned.with_overrides(start_time_local=zoned.start_clock().local_hhmm)
+
+
+def _climate_field(f: FormField, stored: list[str]) -> FormField:
+    value = f.value.get("name") if isinstance(f.value, dict) else f.value
+    names = [*builtin_names(), *(n for n in stored if n not in builtin_names())]
+    if value is not None and value not in names:
+        names.append(value)
+    return replace(f, kind="choice", choices=tuple(names), value=value, null_label=CLEAR_SKY_CLIMATOLOGY)
+
+
+def mission_form(
+    request: MissionRequest | None = None, max_runs: int | None = None, stored_climates: list[str] | None = None
+) -> MissionForm:
+    """The form of the new-mission page, valued from ``request`` (default: :func:`form_default_request`).
+
+    ``max_runs`` is the server's own cap on ``monte_carlo.runs`` when it is below the schema's;
+    ``stored_climates`` are the names of the stored climate records offered beside the built-in ones.
+    """
+    everything = request_fields(request or form_default_request())
     by_name = {f.name: f for f in everything.walk()}
+    by_name["location.climate"] = _climate_field(by_name["location.climate"], stored_climates or [])
+    by_name["location.timezone"] = replace(by_name["location.timezone"], suggestions=zone_names())
     runs = by_name["monte_carlo.runs"]
     if max_runs is not None and (runs.maximum is None or max_runs < runs.maximum):
         by_name[runs.name] = replace(runs, maximum=max_runs)

@@ -19,6 +19,7 @@ from fastapi import APIRouter, HTTPException, Query, Request, status
 from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.templating import Jinja2Templates
 
+from app.climates import ClimateStore
 from app.dashboard.form import cloud_presets, location_presets, mission_form
 from simcore import MODEL_VERSION
 from simcore.request import MissionRequest
@@ -76,11 +77,15 @@ def _page(request: Request, template: str, page: str, **context: Any) -> HTMLRes
 def new_mission_page(request: Request) -> HTMLResponse:
     """The new-mission form, filled with the study's default case."""
     settings = getattr(request.app.state, "settings", None)
+    queue = getattr(request.app.state, "queue", None)
+    stored = ClimateStore(queue.engine).names()[1] if queue is not None else []
     return _page(
         request,
         "new.html",
         "new",
-        form=mission_form(max_runs=settings.max_runs_per_request if settings is not None else None),
+        form=mission_form(
+            max_runs=settings.max_runs_per_request if settings is not None else None, stored_climates=stored
+        ),
         location_presets=location_presets(),
         cloud_presets=cloud_presets(),
     )

@@ -9,6 +9,7 @@ from typing import Any
 
 import pytest
 
+from app.dashboard.form import form_default_request
 from simcore.request import MissionRequest
 
 pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
@@ -50,8 +51,11 @@ def test_untouched_form_submits_the_default_case(server: Any, new_page: Any) -> 
     page.click("#submit-mission")
     page.wait_for_url(re.compile(r"/missions/[A-Za-z0-9_-]+$"))
     mission = server.mission(mission_id_of(page))
-    # The hash covers every field with its default filled in: equal hashes, equal requests.
-    assert mission["request_hash"] == MissionRequest().request_hash()
+    # The hash covers every field with its default filled in: equal hashes, equal requests. The
+    # form asks the default case on Warsaw's clock (13:00 CEST), which is 12:00 LST of 15° E.
+    assert mission["request_hash"] == form_default_request().request_hash()
+    start = MissionRequest.model_validate(mission["request"]).start_clock()
+    assert (start.lst_date, start.lst_hhmm, start.standard_meridian_deg) == (MissionRequest().date, "12:00", 15.0)
     assert mission["progress"]["runs_total"] == MissionRequest().monte_carlo.runs
     page.wait_for_selector("#mission-status-badge:text-matches('queued|running|succeeded')")
     server.http.delete(f"/api/v1/missions/{mission['id']}")  # free the worker for the next tests
@@ -270,3 +274,30 @@ def test_edit_and_run_again_works_before_the_mission_finished(keyed_server: Any,
     page.locator("#submit-state", has_text="Filled in from mission").wait_for()
     assert page.input_value("#f-design-solar_coverage") == "0.6"
     assert page.input_value("#f-monte_carlo-runs") == "500"
+
+
+def test_clock_time_start_round_trip(server: Any, new_page: Any) -> None:
+    # Madrid: the zone comes from the coordinates, the start is asked as clock time, and the
+    # mission page states it with its local standard time (10:00 CEST = 09:00 CET of 15° E).
+    page = new_page(server)
+    page.goto("/")
+    page.fill("#f-location-latitude_deg", "40.4168")
+    page.fill("#f-location-longitude_deg", "-3.7038")
+    page.wait_for_function("() => document.querySelector('#f-location-timezone').value === 'Europe/Madrid'")
+    page.select_option("#f-location-climate", "")  # clear-sky climatology
+    page.fill("#f-location-elevation_m", "")
+    page.fill("#f-start_time_local", "10:00")
+    page.dispatch_event("#f-start_time_local", "change")
+    page.locator("#start-lst-hint", has_text="09:00 local standard time").wait_for()
+    page.check("#f-clouds-enabled")
+    page.fill("#f-monte_carlo-runs", "50")
+    page.click("#submit-mission")
+    page.wait_for_url(re.compile(r"/missions/[A-Za-z0-9_-]+$"))
+    result = server.result(mission_id_of(page))
+    assert (result["start_time_local"], result["start_time_lst"], result["utc_offset"]) == ("10:00", "09:00", "+02:00")
+    assert result["request"]["location"]["timezone"] == "Europe/Madrid"
+    assert result["request"]["location"]["climate"] is None
+    start = page.locator("#mission-start")
+    start.wait_for()
+    assert "10:00 local time (UTC+02:00)" in start.text_content()
+    assert "09:00 local standard time" in start.text_content()

@@ -14,7 +14,7 @@ from fastapi import FastAPI
 from fastapi.testclient import TestClient
 
 from app.dashboard import router
-from app.dashboard.form import cloud_presets, location_presets, mission_form, split_name
+from app.dashboard.form import cloud_presets, form_default_request, location_presets, mission_form, split_name
 from app.settings import Settings
 from simcore.request import CLOUD_PRESETS, Clouds, MissionRequest
 
@@ -69,7 +69,8 @@ def client() -> TestClient:
 
 
 def test_form_has_every_request_leaf_once_with_its_default() -> None:
-    defaults = _leaves(MissionRequest().model_dump(mode="json"))
+    # The form's default is the study's case on Warsaw's clock (form_default_request).
+    defaults = _leaves(form_default_request().model_dump(mode="json"))
     fields = mission_form().fields()
     assert [f.name for f in fields].count("design.solar_coverage") == 1
     assert {f.name: f.value for f in fields} == defaults

@@ -285,6 +285,12 @@ function showResult(result) {
   const median = formatMinutes(result.flight_time_min.median);
   document.getElementById("result-summary").textContent =
     `Over ${formatInteger(result.runs)} runs; median flight time ${median} min.`;
+  const start = document.getElementById("mission-start");
+  // Clock time first (the operator's watch), the model's local standard time beside it.
+  start.textContent = result.start_time_local
+    ? `Start ${result.start_date_local} at ${result.start_time_local} local time (UTC${result.utc_offset}), ` +
+      `${result.start_time_lst} local standard time (meridian ${result.standard_meridian_deg}°).`
+    : "";
   resultBlock.hidden = false;
   quantileTable(result);
   metaList(result);

@@ -70,11 +70,18 @@ function collect() {
     if ("error" in read) errors.push({ input, message: read.error });
     else setPath(request, input.dataset.path, read.value);
   }
+  // One start clock: a clock time in the zone, or else the LST of the advanced part.
+  if (request.start_time_local != null) request.start_time_lst = null;
   return { request, errors };
 }
 
 function fillInput(input, value) {
   const kind = input.dataset.kind;
+  if (kind === "choice" && value !== null && typeof value === "object") {
+    // An inline record (a stored climate as a mission keeps it): chosen by its name.
+    value = value.name;
+    if (![...input.options].some((option) => option.value === value)) input.append(element("option", { value, text: value }));
+  }
   if (kind === "boolean") input.checked = Boolean(value) !== (input.dataset.inverted === "true");
   else if (value === null || value === undefined) input.value = "";
   else if (kind === "json") input.value = JSON.stringify(value);
@@ -98,6 +105,7 @@ function matchingPreset() {
     LOCATION_KEYS.every((key) => {
       const input = byPath.get(`location.${key}`);
       if (!input) return true;
+      if (preset[key] === null) return input.value === "";
       return typeof preset[key] === "number" ? Number(input.value) === preset[key] : input.value === preset[key];
     }),
   );
@@ -110,6 +118,7 @@ presetSelect.addEventListener("change", () => {
     const input = byPath.get(`location.${key}`);
     if (input) fillInput(input, preset[key]);
   }
+  lookUpZone();
 });
 
 for (const key of LOCATION_KEYS) {
@@ -118,6 +127,60 @@ for (const key of LOCATION_KEYS) {
     presetSelect.value = index < 0 ? "custom" : String(index);
   });
 }
+
+// ---------------------------------------------------------------- the operator's clock
+
+const latitude = byPath.get("location.latitude_deg");
+const longitude = byPath.get("location.longitude_deg");
+const zone = byPath.get("location.timezone");
+const startLocal = byPath.get("start_time_local");
+const dateInput = byPath.get("date");
+const lstHint = document.getElementById("start-lst-hint");
+
+function siteClockUrl(withZone) {
+  const query = new URLSearchParams({ latitude_deg: latitude.value, longitude_deg: longitude.value });
+  if (dateInput.value) query.set("date", dateInput.value);
+  if (withZone && zone.value.trim()) query.set("timezone", zone.value.trim());
+  if (withZone && startLocal.value) query.set("start_time_local", startLocal.value);
+  return `/api/v1/site-clock?${query}`;
+}
+
+/** "= 12:00 LST (UTC+02:00)" beside the clock time: what the model's sun runs on. */
+async function showLst() {
+  if (!startLocal.value || !zone.value.trim() || latitude.value === "" || longitude.value === "") {
+    lstHint.textContent = startLocal.value && !zone.value.trim() ? "Give the time zone of this clock time." : "";
+    return;
+  }
+  try {
+    const { data } = await api(siteClockUrl(true));
+    lstHint.textContent =
+      `${startLocal.value} in ${data.timezone} (UTC${data.utc_offset}) = ${data.start_time_lst} local standard time ` +
+      `(meridian ${data.standard_meridian_deg}°).`;
+  } catch (error) {
+    lstHint.textContent = error.payload?.detail?.[0]?.msg || error.message;
+  }
+}
+
+/** The time zone at the coordinates, filled in (offline look-up on the server). */
+async function lookUpZone() {
+  if (latitude.value === "" || longitude.value === "" || !latitude.checkValidity() || !longitude.checkValidity()) return;
+  try {
+    const { data } = await api(siteClockUrl(false));
+    if (data.timezone) zone.value = data.timezone;
+  } catch {
+    // An out-of-range coordinate: the field's own message comes with the submit.
+  }
+  showLst();
+}
+
+let zoneTimer = null;
+for (const input of [latitude, longitude]) {
+  input.addEventListener("input", () => {
+    clearTimeout(zoneTimer);
+    zoneTimer = setTimeout(lookUpZone, 300);
+  });
+}
+for (const input of [zone, startLocal, dateInput]) input.addEventListener("change", showLst);
 
 const clearSky = byPath.get("clouds.enabled");
 const cloudPreset = byPath.get("clouds.preset");
@@ -271,6 +334,7 @@ async function startFrom(id) {
   try {
     const { data } = await api(missionPath(id));
     fill(data.request);
+    showLst();
     submitState.textContent = `Filled in from mission ${shortId(id)}.`;
   } catch (error) {
     submitState.textContent = `Could not load mission ${shortId(id)}: ${error.message}`;
@@ -278,5 +342,6 @@ async function startFrom(id) {
 }
 
 syncDependents();
+showLst();
 const from = new URLSearchParams(window.location.search).get("from");
 if (from) startFrom(from);
