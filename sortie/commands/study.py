@@ -84,7 +84,8 @@ def _best_start_summary(answer: dict[str, Any]) -> str:
     lines = [
         f"{answer['date']}: sunrise {answer['sunrise_lst']}, sunset {answer['sunset_lst']} LST; "
         f"{answer['runs_per_start']} run(s) per start, decided by the {deciding}",
-        f"best start {answer['best_start_lst']} LST: median flight {answer['flight_time_min']:.2f} min, "
+        f"best start {answer.get('best_start_local')} local = {answer['best_start_lst']} LST: "
+        f"median flight {answer['flight_time_min']:.2f} min, "
         f"P(≥ {answer['required_duration_min']:g} min) = {100.0 * answer['success_probability']:.1f} %",
         "",
         "  start   flight [min]   P(success)",
