@@ -327,13 +327,14 @@ class MissionRequest(_Block):
     def _start_clock(self) -> MissionRequest:
         if self.start_time_lst is not None and self.start_time_local is not None:
             raise _field_error("give start_time_lst or start_time_local, not both")
-        if self.start_time_local is not None:
-            if self.location.timezone is None:
-                raise _field_error("start_time_local needs location.timezone (an IANA name such as 'Europe/Warsaw')")
-            try:
-                self.start_clock()
-            except clock.ClockError as err:
-                raise _field_error(str(err)) from err
+        if self.start_time_local is not None and self.location.timezone is None:
+            raise _field_error("start_time_local needs location.timezone (an IANA name such as 'Europe/Warsaw')")
+        try:
+            self.start_clock()
+        except clock.ClockError as err:
+            raise _field_error(str(err)) from err
+        except OverflowError as err:
+            raise _field_error("date: the start falls outside the calendar (years 1 to 9999)") from err
         return self
 
     def start_clock(self) -> clock.StartClock:

@@ -84,3 +84,21 @@ def test_result_states_both_clocks_and_the_fallback() -> None:
     assert (result.start_time_local, result.start_time_lst, result.utc_offset) == ("10:00", "09:00", "+02:00")
     assert result.standard_meridian_deg == 15.0
     assert FALLBACK_TEMPERATURE_WARNING in result.warnings
+
+
+def test_year_scan_days_carry_the_clock_time_of_their_best_start() -> None:
+    from simcore.request import Location
+    from simcore.studies.year_scan import with_local_starts
+
+    answer = {
+        "year": 2026,
+        "days": [
+            {"date": "01-15", "best_start_lst": "11:00"},  # CET: the clock is LST
+            {"date": "07-15", "best_start_lst": "11:00"},  # CEST: an hour ahead
+            {"date": "12-21", "best_start_lst": None},
+        ],
+        "best": {"date": "07-15", "start_lst": "11:00"},
+    }
+    out = with_local_starts(answer, Location(timezone="Europe/Warsaw"))
+    assert [d["best_start_local"] for d in out["days"]] == ["11:00", "12:00", None]
+    assert out["best"]["start_local"] == "12:00"

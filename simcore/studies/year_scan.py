@@ -23,7 +23,7 @@ from simcore import MODEL_VERSION
 from simcore.jobs import MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
 from simcore.mission import MissionSetup
 from simcore.montecarlo import Cancelled, setup_for
-from simcore.request import Location, MissionRequest
+from simcore.request import Location, MissionRequest, hhmm_to_hours
 from simcore.studies.clear_sky_scan import ProfileBlocks, fly_clear_sky, profile_blocks, sky_table
 from simcore.studies.kinds import StudyKind
 from simcore.studies.request import SIGMA_SHIFTS, StudyRequest
@@ -32,6 +32,7 @@ from simcore.studies.start_times import (
     day_of_year,
     daylight_starts_min,
     hhmm,
+    local_hhmm,
     sunrise_sunset_min,
 )
 
@@ -270,9 +271,23 @@ def year_scan(
         progress=None if progress is None else (lambda done: progress(done, total)),
         should_stop=should_stop,
     )
-    out = summarize_year(records, sigma_shifts, step_min)
+    out = with_local_starts(summarize_year(records, sigma_shifts, step_min), request.location)
     out["request_hash"] = request.request_hash()
     return out
+
+
+def with_local_starts(answer: dict, location: Location) -> dict:
+    """The yearly answer with each best start also on the operator's clock (docs/model.md §4.5)."""
+    year = answer["year"]
+    for day in answer["days"]:
+        lst = day["best_start_lst"]
+        date = dt.date.fromisoformat(f"{year}-{day['date']}")
+        day["best_start_local"] = None if lst is None else local_hhmm(date, hhmm_to_hours(lst) * 60.0, location)
+    best = answer["best"]
+    if best is not None:
+        date = dt.date.fromisoformat(f"{year}-{best['date']}")
+        best["start_local"] = local_hhmm(date, hhmm_to_hours(best["start_lst"]) * 60.0, location)
+    return answer
 
 
 class YearScan(StudyKind):
@@ -305,7 +320,9 @@ class YearScan(StudyKind):
 
     def merge(self, study: StudyRequest, outputs: Sequence[UnitOutput], context: MergeContext) -> Merged:
         records = [record for output in outputs for record in output.result["records"]]
-        answer = summarize_year(records, study.options.sigma_shifts, study.options.step_min)
+        answer = with_local_starts(
+            summarize_year(records, study.options.sigma_shifts, study.options.step_min), study.request.location
+        )
         answer["request_hash"] = study.request.request_hash()
         return Merged({"kind": self.name, **answer})
 

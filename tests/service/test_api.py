@@ -212,6 +212,9 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         "/api/v1/studies/{study_id}",
         "/api/v1/studies/{study_id}/result",
         "/api/v1/studies/{study_id}/figures",
+        "/api/v1/climates",
+        "/api/v1/climates/{name}",
+        "/api/v1/site-clock",
         "/healthz",
         "/readyz",
     }
@@ -226,6 +229,10 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         ("get", "/api/v1/studies/{study_id}", "200"): "StudyStatus",
         ("delete", "/api/v1/studies/{study_id}", "200"): "StudyStatus",
         ("get", "/api/v1/studies/{study_id}/figures", "200"): "StudyFigures",
+        ("get", "/api/v1/climates", "200"): "ClimateList",
+        ("get", "/api/v1/climates/{name}", "200"): "ClimateRecord",
+        ("post", "/api/v1/climates", "201"): "ClimateRecord",
+        ("get", "/api/v1/site-clock", "200"): "SiteClock",
         ("get", "/readyz", "200"): "Readiness",
         ("get", "/healthz", "200"): "Health",
     }

@@ -43,6 +43,10 @@ async def site_clock(
         if timezone is None or start_time_local is None:
             return SiteClock(timezone=timezone, timezone_source=source, standard_meridian_deg=meridian)
         start = clock.start_from_local(date, hhmm_to_hours(start_time_local), timezone, None, longitude_deg)
+    except OverflowError as err:
+        raise RequestValidationError(
+            [{"type": "value_error", "loc": ("query", "date"), "msg": "outside the calendar", "input": str(date)}]
+        ) from err
     except clock.ClockError as err:
         field = "timezone" if err.field == "location.timezone" else "start_time_local"
         given = timezone if field == "timezone" else start_time_local
