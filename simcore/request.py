@@ -25,6 +25,7 @@ from pydantic_core import PydanticCustomError
 
 from simcore import clock
 from simcore.climates import CLIMATE_NAME, ClimateRecord
+from simcore.clock import hours_to_hhmm as hours_to_hhmm  # re-exported: the request's HH:MM helpers
 from simcore.data import available
 
 #: Cloud-type presets of docs/model.md §4.2: (k_min,DNI, k_max,DHI).
