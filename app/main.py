@@ -17,7 +17,7 @@ from fastapi.responses import JSONResponse
 from sqlalchemy.exc import SQLAlchemyError
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from app.api.routes import dashboard, health, missions, studies
+from app.api.routes import climates, dashboard, health, missions, sites, studies
 from app.db import create_db_engine, is_unavailable, upgrade
 from app.queue import JobQueue
 from app.settings import Settings, load_settings
@@ -203,6 +203,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_middleware(SecurityHeaders)
     app.include_router(missions.router)
     app.include_router(studies.router)
+    app.include_router(climates.router)
+    app.include_router(sites.router)
     app.include_router(health.router)
     app.include_router(dashboard.router)
     return app

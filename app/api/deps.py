@@ -15,9 +15,10 @@ from __future__ import annotations
 import hashlib
 import hmac
 from dataclasses import dataclass
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import Depends, HTTPException, Request, status
+from fastapi.exceptions import RequestValidationError
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
 from app.models import ANONYMOUS
@@ -98,3 +99,31 @@ QueueDep = Annotated[JobQueue, Depends(get_queue)]
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 ReaderDep = Annotated[Caller, Depends(get_caller)]
 WriterDep = Annotated[Caller, Depends(get_writer)]
+
+
+def _query_names(dependant: Any) -> set[str]:
+    """The query parameters a route (its dependencies included) declares."""
+    names = {param.alias for param in dependant.query_params}
+    for sub in dependant.dependencies:
+        names |= _query_names(sub)
+    return names
+
+
+async def single_query_values(request: Request) -> None:
+    """422 for a query parameter the route does not take, or one given more than once.
+
+    Each names one value (``?label=a&label=b`` is no filter), and a misspelt one must not be ignored.
+    """
+    route = request.scope.get("route")
+    known = _query_names(route.dependant) if route is not None else None
+    errors = []
+    for name in dict.fromkeys(request.query_params.keys()):
+        if known is not None and name not in known:
+            errors.append({"type": "extra_forbidden", "loc": ("query", name), "msg": "unknown query parameter"})
+        elif len(request.query_params.getlist(name)) > 1:
+            errors.append({"type": "value_error", "loc": ("query", name), "msg": "given more than once"})
+    if errors:
+        raise RequestValidationError([{**error, "input": None} for error in errors])
+
+
+SingleQueryValues = Depends(single_query_values)

@@ -12,8 +12,9 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import StreamingResponse
 
 from app.api import jobs
-from app.api.deps import QueueDep, ReaderDep, SettingsDep, WriterDep
+from app.api.deps import QueueDep, ReaderDep, SettingsDep, SingleQueryValues, WriterDep
 from app.api.freshness import immutable_json, retry_after
+from app.api.routes.climates import ClimateStoreDep, resolve_climate
 from app.api.schemas import MissionAccepted, MissionPage, MissionStatus, Problem, StatusName, mission_links
 from app.models import LIVE
 from simcore.jobs.mission import samples_of
@@ -21,7 +22,7 @@ from simcore.montecarlo import RunSamples
 from simcore.request import MissionRequest
 from simcore.result import MissionResult
 
-router = APIRouter(prefix="/api/v1/missions", tags=["missions"])
+router = APIRouter(prefix="/api/v1/missions", tags=["missions"], dependencies=[SingleQueryValues])
 
 _NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": Problem, "description": "no such mission"}}
 _NOT_FINISHED: dict[int | str, dict[str, Any]] = {
@@ -51,9 +52,15 @@ WAIT_POLL_S = 0.25
     },
 )
 def submit_mission(
-    request: MissionRequest, response: Response, queue: QueueDep, settings: SettingsDep, caller: WriterDep
+    request: MissionRequest,
+    response: Response,
+    queue: QueueDep,
+    settings: SettingsDep,
+    caller: WriterDep,
+    store: ClimateStoreDep,
 ) -> MissionAccepted:
     """Queue a mission (202), or answer with an identical live or already computed one."""
+    request = resolve_climate(request, store)
     mission = jobs.submit(queue, settings, caller, "mission", request, response)
     links = mission_links(mission.id)
     response.headers["Location"] = links.self

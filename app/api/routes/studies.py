@@ -8,14 +8,15 @@ from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 
 from app.api import jobs
-from app.api.deps import Caller, QueueDep, ReaderDep, SettingsDep, WriterDep
+from app.api.deps import Caller, QueueDep, ReaderDep, SettingsDep, SingleQueryValues, WriterDep
 from app.api.freshness import immutable_json, retry_after
+from app.api.routes.climates import ClimateStoreDep, resolve_climate
 from app.api.schemas import Problem, StatusName, StudyAccepted, StudyFigures, StudyPage, StudyStatus, study_links
 from app.queue import JobQueue
 from simcore.studies.figures import study_figures
 from simcore.studies.request import StudyRequest
 
-router = APIRouter(prefix="/api/v1/studies", tags=["studies"])
+router = APIRouter(prefix="/api/v1/studies", tags=["studies"], dependencies=[SingleQueryValues])
 
 _NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": Problem, "description": "no such study"}}
 _UNAUTHORIZED: dict[int | str, dict[str, Any]] = {401: {"model": Problem, "description": "API key missing or wrong"}}
@@ -42,9 +43,15 @@ _BUSY: dict[int | str, dict[str, Any]] = {
     },
 )
 def submit_study(
-    study: StudyRequest, response: Response, queue: QueueDep, settings: SettingsDep, caller: WriterDep
+    study: StudyRequest,
+    response: Response,
+    queue: QueueDep,
+    settings: SettingsDep,
+    caller: WriterDep,
+    store: ClimateStoreDep,
 ) -> StudyAccepted:
     """Queue a study cut into work units (202), or answer with an identical live or already computed one."""
+    study = study.model_copy(update={"request": resolve_climate(study.request, store, ("request",))})
     view = jobs.submit(queue, settings, caller, study.kind, study, response)
     links = study_links(view.id)
     response.headers["Location"] = links.self
