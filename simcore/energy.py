@@ -12,6 +12,16 @@ difference): the exogenous inputs of each step are the means of its 0.1 s profil
 energy drawn in turns and roll transitions is kept, not aliased. Both engines break the
 algebraic V–i loop with the previous step's terminal voltage (see ``battery.battery_step``), and
 both take the flight time at the linearly interpolated crossing of SOC_min.
+
+Night. A chunk in which the sun stays below the horizon (by a margin, so that no sample of the
+0.1 s profile sees it) has no solar input whatever the clouds and the irradiance adjustment, and
+the battery only discharges: the engine then steps ``NIGHT_STEP_S`` at a time with the block means
+of the propulsion power, which keeps the energy drawn exactly and changes only the one-step lag of
+the terminal voltage (docs/model.md §6; ``bench/engine.py`` measures the difference).
+
+Besides the flight times the engine records, for the SOC fan and the events of the result
+(:mod:`simcore.soc_trace`), each still-flying run's SOC bin at every whole minute of mission
+time, each run's lowest SOC and when it happened, and when it first reached a full charge.
 """
 
 from __future__ import annotations
@@ -22,13 +32,19 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from simcore import battery, clearsky, pv, sun
+from simcore import battery, clearsky, pv, soc_trace, sun
 from simcore.draws import RunDraws
 from simcore.gravity import latitude_after_north_rad
 from simcore.mission import MissionSetup
 
 #: Default energy step of the fast engine [s].
 ENERGY_STEP_S = 1.0
+#: Energy step of the fast engine while the sun is below the horizon [s] (divides a minute and a chunk).
+NIGHT_STEP_S = 30.0
+#: Solar altitude below which a chunk counts as night, checked every ``_NIGHT_CHECK_S`` [deg]: the sun
+#: moves at most 0.25° a minute, and the aircraft's latitude drifts by far less than the margin.
+NIGHT_MARGIN_DEG = 0.5
+_NIGHT_CHECK_S = 10.0
 #: Mission time simulated per chunk between progress reports and cancellation checks [s].
 CHUNK_S = 600.0
 #: Columns of the per-run battery table (:attr:`BatchState.battery_args`, one row per run): the fields
@@ -124,6 +140,10 @@ class BatchState:
     flight_time_s: np.ndarray  # NaN while flying
     battery_args: np.ndarray  # (runs, len(BATTERY_COLUMNS)): each run's BatteryParams.step_args()
     eta_ref: np.ndarray
+    min_soc: np.ndarray  # lowest SOC so far
+    min_soc_t_s: np.ndarray  # when it was reached
+    full_charge_t_s: np.ndarray  # first time SOC ≥ soc_trace.FULL_CHARGE_SOC; NaN until then
+    soc_bins: np.ndarray  # (runs, minutes of the last chunk): SOC bin at each whole minute, −1 when landed
 
     @property
     def flying(self) -> np.ndarray:
@@ -146,6 +166,10 @@ def initial_state(setup: MissionSetup, draws: RunDraws) -> BatchState:
         flight_time_s=np.full(n, np.nan),
         battery_args=np.ascontiguousarray(args),
         eta_ref=setup.pv.eta_ref * draws.pv_factor,
+        min_soc=np.full(n, setup.initial_soc),
+        min_soc_t_s=np.zeros(n),
+        full_charge_t_s=np.full(n, 0.0 if setup.initial_soc >= soc_trace.FULL_CHARGE_SOC else np.nan),
+        soc_bins=np.full((n, 0), -1, dtype=np.int16),
     )
 
 
@@ -155,11 +179,14 @@ def _advance(
     k_dni, k_dhi, cloud_step_s, off_b, off_d,
     eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, batt, soc_min,
     it, istar, integ, volt, soc, flight_time,
+    record_slot, soc_bins, min_soc, min_soc_t, full_t, full_soc, n_bins,
 ):  # fmt: skip
     """The per-run recursion of :func:`advance`, parallel over runs (docs/model.md §4.1, §4.2, §5, §6).
 
     ``batt`` is the (runs, len(BATTERY_COLUMNS)) battery table; the state arrays ``it`` … ``soc``
-    and ``flight_time`` are updated in place.
+    and ``flight_time`` are updated in place. After step ``k`` a run still flying writes its SOC bin
+    to ``soc_bins[r, record_slot[k]]`` when that slot is ≥ 0 (a whole minute ends in the step);
+    ``min_soc``, ``min_soc_t`` and ``full_t`` follow the run's lowest SOC and its first full charge.
     """
     n_steps = f_dni.size
     n_grid = k_dni.shape[1]
@@ -194,10 +221,54 @@ def _advance(
             if soc_new <= soc_min:
                 frac = (soc_r - soc_min) / (soc_r - soc_new) if soc_r > soc_new else 1.0
                 flight_time[r] = t_start_s + (k + frac) * dt_s
+                min_soc[r], min_soc_t[r] = soc_min, flight_time[r]
                 soc_r = soc_new
                 break
             soc_r = soc_new
+            if soc_r < min_soc[r]:
+                min_soc[r], min_soc_t[r] = soc_r, t_start_s + (k + 1) * dt_s
+            if soc_r >= full_soc and np.isnan(full_t[r]):
+                full_t[r] = t_start_s + (k + 1) * dt_s
+            if record_slot[k] >= 0:
+                soc_bins[r, record_slot[k]] = min(max(int(soc_r * n_bins), 0), n_bins - 1)
         it[r], istar[r], integ[r], volt[r], soc[r] = it_r, istar_r, integ_r, v_r, soc_r
+
+
+def sun_is_down(setup: MissionSetup, t_start_s: float, t_stop_s: float) -> bool:
+    """Whether the sun stays below −``NIGHT_MARGIN_DEG`` from ``t_start_s`` to ``t_stop_s`` (docs/model.md §4.1)."""
+    t_s = np.append(np.arange(t_start_s, t_stop_s, _NIGHT_CHECK_S), t_stop_s)
+    day, lst_h = setup.day_and_lst(t_s)
+    altitude_rad, _ = sun.solar_position(
+        day, lst_h, setup.latitude_deg, setup.longitude_deg, setup.standard_meridian_deg
+    )
+    return bool(np.max(altitude_rad) < np.radians(-NIGHT_MARGIN_DEG))
+
+
+def night_environment(setup: MissionSetup, first_sample: int, stop_sample: int) -> WingEnvironment:
+    """:func:`wing_environment` when the sun is down: no irradiance, so no sun, sky or temperature to compute."""
+    samples = setup.profile.window(first_sample, stop_sample)
+    zeros = np.zeros(stop_sample - first_sample)
+    return WingEnvironment(
+        t_s=np.arange(first_sample, stop_sample) * setup.profile.dt_s,
+        f_dni=zeros,
+        f_dhi=zeros,
+        dni_wm2=zeros,
+        dhi_wm2=zeros,
+        t_air_c=zeros,
+        airspeed_ms=samples["airspeed_ms"],
+        prop_power_w=samples["prop_power_w"],
+    )
+
+
+def minute_slots(t_start_s: float, dt_s: float, n_steps: int) -> tuple[int, np.ndarray]:
+    """The first whole minute ending in a chunk and, per step, the slot of the minute it ends (−1: none).
+
+    Minute m (mission time 60 m s) is recorded after the step in which it ends; slot = m − first.
+    """
+    end_minute = np.floor((t_start_s + dt_s * np.arange(1, n_steps + 1)) / 60.0 + 1e-9).astype(np.int64)
+    before = np.concatenate(([np.floor(t_start_s / 60.0 + 1e-9)], end_minute[:-1])).astype(np.int64)
+    first = int(before[0]) + 1
+    return first, np.where(end_minute > before, end_minute - first, -1).astype(np.int64)
 
 
 def advance(
@@ -207,15 +278,30 @@ def advance(
     t_start_s: float,
     t_stop_s: float,
     energy_step_s: float = ENERGY_STEP_S,
-) -> None:
-    """Advance every still-flying run of ``state`` from ``t_start_s`` to ``t_stop_s`` in place."""
+    night_step_s: float | None = NIGHT_STEP_S,
+) -> int:
+    """Advance every still-flying run of ``state`` from ``t_start_s`` to ``t_stop_s`` in place.
+
+    ``night_step_s`` (None: never) is the step while the sun is down (:func:`sun_is_down`), used when
+    it is a multiple of ``energy_step_s`` that divides the chunk. Returns the first whole minute
+    ending in the chunk; ``state.soc_bins`` then holds the SOC bins of that minute and the following.
+    """
     dt_profile = setup.profile.dt_s
     n_sub = int(round(energy_step_s / dt_profile))
     if n_sub < 1 or abs(n_sub * dt_profile - energy_step_s) > 1e-9:
         raise ValueError(f"energy_step_s must be a multiple of the profile step {dt_profile} s")
     first = int(round(t_start_s / dt_profile))
+    environment = wing_environment
+    if night_step_s is not None and night_step_s > energy_step_s:
+        night_sub = int(round(night_step_s / dt_profile))
+        n_night = (t_stop_s - t_start_s) / night_step_s
+        whole = abs(night_sub * dt_profile - night_step_s) < 1e-9 and abs(n_night - round(n_night)) < 1e-9
+        if whole and round(n_night) >= 1 and sun_is_down(setup, t_start_s, t_stop_s):
+            energy_step_s, n_sub, environment = night_step_s, night_sub, night_environment
     n_steps = int(round((t_stop_s - t_start_s) / energy_step_s))
-    env = wing_environment(setup, first, first + n_steps * n_sub).block_means(n_sub)
+    env = environment(setup, first, first + n_steps * n_sub).block_means(n_sub)
+    first_minute, record_slot = minute_slots(t_start_s, energy_step_s, n_steps)
+    state.soc_bins = np.full((state.soc.size, int(record_slot.max(initial=-1)) + 1), -1, dtype=np.int16)
     p = setup.pv
     _advance(
         t_start_s, energy_step_s, env.t_s, env.f_dni, env.f_dhi, env.dni_wm2, env.dhi_wm2, env.t_air_c,
@@ -225,4 +311,7 @@ def advance(
         p.mppt_a_w, p.mppt_b, p.mppt_c_per_w, setup.subsystem_power_w, state.battery_args, setup.min_soc,
         state.extracted_ah, state.filtered_current_a, state.cv_integral_vs, state.voltage_v, state.soc,
         state.flight_time_s,
+        record_slot, state.soc_bins, state.min_soc, state.min_soc_t_s, state.full_charge_t_s,
+        soc_trace.FULL_CHARGE_SOC, soc_trace.N_SOC_BINS,
     )  # fmt: skip
+    return first_minute

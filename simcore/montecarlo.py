@@ -18,7 +18,7 @@ from typing import Literal
 
 import numpy as np
 
-from simcore import MODEL_VERSION, energy, reference
+from simcore import MODEL_VERSION, energy, reference, soc_trace
 from simcore.draws import draw_runs
 from simcore.mission import MissionSetup, prepare
 from simcore.request import MissionRequest
@@ -36,35 +36,65 @@ class Cancelled(Exception):
 
 
 @dataclass(frozen=True)
+class SocSamples:
+    """What runs ``start …`` of a batch contribute to the SOC fan and events (:mod:`simcore.soc_trace`)."""
+
+    counts: np.ndarray  # (minutes, N_SOC_BINS): histogram of the SOC of the flying runs per minute
+    min_soc: np.ndarray  # per run [-]
+    min_soc_t_min: np.ndarray  # per run [min]
+    full_charge_t_min: np.ndarray  # per run [min], NaN: never
+
+
+_SOC_ARRAYS = {"soc_counts": "<u4", "min_soc": "<f8", "min_soc_t_min": "<f8", "full_charge_t_min": "<f8"}
+
+
+@dataclass(frozen=True)
 class RunSamples:
-    """Flight times of runs ``start … start + len − 1`` of a batch."""
+    """Flight times of runs ``start … start + len − 1`` of a batch, with their SOC record when computed."""
 
     start: int
     flight_time_min: np.ndarray
     censored: np.ndarray
+    soc: SocSamples | None = None
 
     def __len__(self) -> int:
         return int(self.flight_time_min.size)
 
     def to_bytes(self) -> bytes:
-        """The samples as a NumPy ``.npz`` archive (little-endian float64 minutes, one byte per flag)."""
+        """The samples as a compressed NumPy ``.npz`` archive (little-endian float64 minutes, one byte
+        per flag; the SOC histograms as uint32 counts). Archives without the SOC arrays still load."""
         buffer = io.BytesIO()
-        np.savez(
+        arrays = {}
+        if self.soc is not None:
+            values = (self.soc.counts, self.soc.min_soc, self.soc.min_soc_t_min, self.soc.full_charge_t_min)
+            pairs = zip(_SOC_ARRAYS.items(), values, strict=True)
+            arrays = {k: np.ascontiguousarray(v, dtype=d) for (k, d), v in pairs}
+        np.savez_compressed(
             buffer,
             start=np.int64(self.start),
             flight_time_min=np.ascontiguousarray(self.flight_time_min, dtype="<f8"),
             censored=np.ascontiguousarray(self.censored, dtype=np.bool_),
+            **arrays,
         )
         return buffer.getvalue()
 
     @classmethod
     def from_bytes(cls, data: bytes) -> RunSamples:
-        """The samples :meth:`to_bytes` wrote."""
+        """The samples :meth:`to_bytes` wrote (or an older archive of flight times only)."""
         with np.load(io.BytesIO(data), allow_pickle=False) as archive:
+            soc = None
+            if all(name in archive.files for name in _SOC_ARRAYS):
+                soc = SocSamples(
+                    counts=archive["soc_counts"].astype(np.uint32).reshape(-1, soc_trace.N_SOC_BINS),
+                    min_soc=archive["min_soc"].astype(np.float64),
+                    min_soc_t_min=archive["min_soc_t_min"].astype(np.float64),
+                    full_charge_t_min=archive["full_charge_t_min"].astype(np.float64),
+                )
             return cls(
                 start=int(archive["start"]),
                 flight_time_min=archive["flight_time_min"].astype(np.float64),
                 censored=archive["censored"].astype(np.bool_),
+                soc=soc,
             )
 
 
@@ -78,10 +108,19 @@ def concatenate(parts: Sequence[RunSamples]) -> RunSamples:
         if part.start != expected:
             raise ValueError(f"samples are not contiguous: expected run {expected}, got {part.start}")
         expected += len(part)
+    soc = None
+    if all(p.soc is not None for p in ordered):
+        soc = SocSamples(
+            counts=soc_trace.merged([p.soc.counts for p in ordered]),
+            min_soc=np.concatenate([p.soc.min_soc for p in ordered]),
+            min_soc_t_min=np.concatenate([p.soc.min_soc_t_min for p in ordered]),
+            full_charge_t_min=np.concatenate([p.soc.full_charge_t_min for p in ordered]),
+        )
     return RunSamples(
         start=ordered[0].start,
         flight_time_min=np.concatenate([p.flight_time_min for p in ordered]),
         censored=np.concatenate([p.censored for p in ordered]),
+        soc=soc,
     )
 
 
@@ -104,6 +143,7 @@ def simulate_runs(
     should_stop: Callable[[], bool] | None = None,
     engine: Engine = "fast",
     energy_step_s: float = energy.ENERGY_STEP_S,
+    night_step_s: float | None = energy.NIGHT_STEP_S,
 ) -> RunSamples:
     """Simulate runs ``start … stop − 1`` of the request's batch.
 
@@ -115,6 +155,9 @@ def simulate_runs(
     setup = setup_for(request)
     flight_s = np.empty(stop - start)
     censored = np.zeros(stop - start, dtype=bool)
+    record = engine == "fast"
+    counts = np.zeros((0, soc_trace.N_SOC_BINS), dtype=np.uint32)
+    min_soc, min_soc_t_s, full_t_s = (np.empty(stop - start) for _ in range(3))
     done = 0
     block = RUN_BLOCK if engine == "fast" else 1  # the reference engine goes run by run
     for block_start in range(start, stop, block):
@@ -125,24 +168,31 @@ def simulate_runs(
             flight_s[out], censored[out] = reference.simulate_run(setup, draws, 0)
         else:
             state = energy.initial_state(setup, draws)
+            block_counts = soc_trace.start_counts(n, setup.initial_soc)
             t = 0.0
             while t < setup.max_duration_s and state.flying.any():
                 if should_stop is not None and should_stop():
                     raise Cancelled
                 t_next = min(t + energy.CHUNK_S, setup.max_duration_s)
-                energy.advance(setup, draws, state, t, t_next, energy_step_s)
+                first_minute = energy.advance(setup, draws, state, t, t_next, energy_step_s, night_step_s)
+                block_counts = soc_trace.add_minutes(block_counts, first_minute, state.soc_bins)
                 t = t_next
                 if progress is not None:
                     progress(done + int(np.count_nonzero(~state.flying)))
             still_flying = state.flying
             flight_s[out] = np.where(still_flying, setup.max_duration_s, state.flight_time_s)
             censored[out] = still_flying
+            counts = soc_trace.merged([counts, block_counts]).astype(np.uint32)
+            min_soc[out], min_soc_t_s[out], full_t_s[out] = state.min_soc, state.min_soc_t_s, state.full_charge_t_s
         done += n
         if progress is not None:
             progress(done)
         if should_stop is not None and should_stop():
             raise Cancelled
-    return RunSamples(start=start, flight_time_min=flight_s / 60.0, censored=censored)
+    soc = None
+    if record:
+        soc = SocSamples(soc_trace.trimmed(counts), min_soc, min_soc_t_s / 60.0, full_t_s / 60.0)
+    return RunSamples(start=start, flight_time_min=flight_s / 60.0, censored=censored, soc=soc)
 
 
 def summarize(
@@ -173,6 +223,10 @@ def summarize(
         success=Success(required_duration_min=required, probability=ok / n, ci95=(float(low[0]), float(high[0]))),
         survival=survival_curve(ft, request.mission.max_duration_h * 60.0),
         histogram=histogram(ft),
+        soc=None if samples.soc is None else soc_trace.soc_fan(samples.soc.counts),
+        events=None
+        if samples.soc is None
+        else soc_trace.battery_events(samples.soc.min_soc, samples.soc.min_soc_t_min, samples.soc.full_charge_t_min),
         request=request.model_dump(mode="json"),
         request_hash=request.request_hash(),
         model_version=MODEL_VERSION,

@@ -39,10 +39,42 @@ class Survival(_Out):
 
 
 class Histogram(_Out):
-    """Flight-time distribution in 1-min bins (probability per bin; censored runs in the last bin)."""
+    """Flight-time distribution (probability per bin; censored runs in the last bin).
+
+    Bins of 1 min up to 2 h, then 5 min up to 10 h, 10 min up to 24 h and 30 min beyond.
+    """
 
     bin_edges_min: list[float]
     probability: list[float]
+
+
+class SocFan(_Out):
+    """State of charge of the runs still flying at each time [-] (p05, median, p95).
+
+    One point a minute, fewer for long flights (``step_min``); quantiles read from histograms of
+    ``resolution`` SOC per bin, so that any split of the batch gives the same fan.
+    """
+
+    t_min: list[float]
+    p05: list[float]
+    median: list[float]
+    p95: list[float]
+    step_min: float = 1.0
+    resolution: float = Field(0.002, description="SOC bin width of the histograms the quantiles come from")
+
+
+class MinSocEvent(_Out):
+    median: float = Field(description="median over runs of each run's lowest SOC (SOC_min for runs that landed)")
+    t_min: float = Field(description="median over runs of when that lowest SOC came [min]")
+
+
+class MedianTime(_Out):
+    median: float | None = Field(description="[min]; null when more than half of the runs never get there")
+
+
+class BatteryEvents(_Out):
+    min_soc: MinSocEvent
+    first_full_charge_t_min: MedianTime = Field(description="first time SOC ≥ 0.99")
 
 
 class MissionResult(_Out):
@@ -52,6 +84,8 @@ class MissionResult(_Out):
     success: Success
     survival: Survival
     histogram: Histogram
+    soc: SocFan | None = None
+    events: BatteryEvents | None = None
     request: dict
     request_hash: str
     model_version: str

@@ -49,9 +49,29 @@ def flight_time_stats(flight_time_min: np.ndarray) -> FlightTimeStats:
     )
 
 
+#: Histogram bin widths [min] by flight time: (from, width). Long flights would scatter over
+#: hundreds of one-minute bins, so the bins widen with the flight time.
+HISTOGRAM_BINS_MIN = ((0.0, 1.0), (120.0, 5.0), (600.0, 10.0), (1440.0, 30.0))
+
+
+def histogram_bin_width_min(t_min: float) -> float:
+    """Width of the histogram bin at flight time ``t_min`` [min] (:data:`HISTOGRAM_BINS_MIN`)."""
+    return next(width for start, width in reversed(HISTOGRAM_BINS_MIN) if t_min >= start)
+
+
+def histogram_edges_min(lo_min: float, hi_min: float) -> np.ndarray:
+    """Bin edges [min] aligned to multiples of their width, from below ``lo_min`` to above ``hi_min``."""
+    width = histogram_bin_width_min(max(lo_min, 0.0))
+    edge = math.floor(lo_min / width) * width
+    edges = [edge]
+    while edge <= hi_min:
+        edge += histogram_bin_width_min(edge)
+        edges.append(edge)
+    return np.array(edges, dtype=float)
+
+
 def histogram(flight_time_min: np.ndarray) -> Histogram:
-    """Distribution in 1-min bins [k, k+1) covering all samples."""
-    lo = math.floor(flight_time_min.min())
-    hi = math.floor(flight_time_min.max()) + 1
-    counts, edges = np.histogram(flight_time_min, bins=np.arange(lo, hi + 1, dtype=float))
+    """Distribution in bins [a, b) covering all samples: 1 min up to 2 h, then wider (:data:`HISTOGRAM_BINS_MIN`)."""
+    edges = histogram_edges_min(float(flight_time_min.min()), float(flight_time_min.max()))
+    counts, edges = np.histogram(flight_time_min, bins=edges)
     return Histogram(bin_edges_min=edges.tolist(), probability=(counts / flight_time_min.size).tolist())
