@@ -3,7 +3,13 @@
 Figures: the default request's 10,000-run simulate time with the profile cached, the whole
 `sortie simulate` process, the per-run speed-up of the fast engine over the 0.1 s reference
 engine measured in this same run, their flight-time agreement, and sample-steps per second.
-Usage: ``python bench/engine.py [--reference-runs 20] [--repeat 3]``.
+
+The long case (``long_*``): 10,000 runs of a 28 h flight from 15:00 through the night into the next
+afternoon (70 % coverage, a 95 Ah pack at SOC 0.9, moderate clouds), with the fast engine's
+flight-time difference from the same kernel at the reference's 0.1 s step and without the night
+step (equal to the reference engine to 1e-9, ``tests/test_engine.py``; the per-run Python
+reference would take minutes a run), and the speed-up of the night step over 1 s throughout.
+Usage: ``python bench/engine.py [--reference-runs 20] [--repeat 3] [--long-reference-runs 10] [--no-long]``.
 """
 
 from __future__ import annotations
@@ -24,6 +30,13 @@ from simcore.draws import draw_runs
 from simcore.montecarlo import setup_for, simulate, simulate_runs
 from simcore.request import MissionRequest
 
+#: The long case: through the night from the afternoon, landing from noon to evening of the next day.
+LONG_REQUEST = {
+    "start_time_lst": "15:00",
+    "design": {"solar_coverage": 0.7, "battery_capacity_ah": 95.0},
+    "mission": {"max_duration_h": 28.0, "initial_soc": 0.9},
+}
+
 
 def _machine() -> dict:
     return {
@@ -33,10 +46,43 @@ def _machine() -> dict:
     }
 
 
+def long_case(reference_runs: int) -> dict:
+    """Figures of the 28 h case (module docstring)."""
+    request = MissionRequest.model_validate(LONG_REQUEST)
+    setup_for(request)
+    simulate_runs(request, 0, 4)
+    t0 = time.perf_counter()
+    result = simulate(request)
+    long_s = time.perf_counter() - t0
+    n = 1000
+    t0 = time.perf_counter()
+    simulate_runs(request, 0, n)
+    night_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    simulate_runs(request, 0, n, night_step_s=None)
+    day_step_s = time.perf_counter() - t0
+    fine = simulate_runs(request, 0, reference_runs, energy_step_s=0.1, night_step_s=None)
+    fast = simulate_runs(request, 0, reference_runs)
+    landed = ~fine.censored
+    rel = np.abs(fast.flight_time_min - fine.flight_time_min)[landed] / fine.flight_time_min[landed]
+    return {
+        "long_request": "15 July 15:00 LST, 28 h, moderate clouds, 70 % coverage, 95 Ah at SOC 0.9",
+        "long_simulate_10k_s": round(long_s, 3),
+        "long_median_flight_time_min": result.flight_time_min.median,
+        "long_censored": result.censored,
+        "long_night_step_speedup_1k": round(day_step_s / night_s, 2),
+        "long_reference_runs": reference_runs,
+        "long_flight_time_rel_diff_max": float(rel.max()) if rel.size else None,
+        "long_flight_time_rel_diff_mean": float(rel.mean()) if rel.size else None,
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--reference-runs", type=int, default=20)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--long-reference-runs", type=int, default=10)
+    parser.add_argument("--no-long", action="store_true", help="skip the 28 h case")
     args = parser.parse_args()
 
     request = MissionRequest()
@@ -95,6 +141,7 @@ def main() -> None:
                 "sample_steps_per_s": round(steps / fast),
                 "median_flight_time_min": result.flight_time_min.median,
                 "success_probability": result.success.probability,
+                **({} if args.no_long else long_case(args.long_reference_runs)),
             },
             indent=2,
         )

@@ -100,6 +100,13 @@ def test_submitted_mission_shows_its_answer(server: Any, new_page: Any) -> None:
     assert bars["y"] == result["histogram"]["probability"]
     assert set(bars["width"]) == {1.0}  # 1-min bins
 
+    soc = {trace["name"]: trace for trace in plot_data(page, "#soc-plot")}
+    assert soc["Median SOC"]["x"] == result["soc"]["t_min"]
+    assert soc["Median SOC"]["y"] == result["soc"]["median"]
+    assert soc["5–95 % of runs"]["y"] == result["soc"]["p05"]
+    assert soc["p95"]["y"] == result["soc"]["p95"]
+    assert soc["Median lowest SOC"]["y"] == [result["events"]["min_soc"]["median"]]
+
     median = page.text_content("#quantiles tr[data-stat=median] td")
     assert median == f"{result['flight_time_min']['median']:.1f}"
     seed_row = page.locator("#parameters tr[data-path='monte_carlo.seed'] td")

@@ -194,6 +194,63 @@ function histogramPlot(result, theme) {
   return window.Plotly.newPlot("histogram-plot", [trace], layout, PLOT_CONFIG);
 }
 
+/** The SOC fan under the survival curve: p05–p95 band and median of the runs still flying, in percent. */
+function socPlot(result, theme) {
+  const figure = document.getElementById("soc-figure");
+  if (!result.soc || result.soc.t_min.length === 0) {
+    figure.hidden = true;
+    return Promise.resolve();
+  }
+  figure.hidden = false;
+  const { t_min: t, p05, median, p95 } = result.soc;
+  const events = result.events;
+  const traces = [
+    { name: "p95", x: t, y: p95, mode: "lines", line: { width: 0 }, hoverinfo: "skip", showlegend: false },
+    {
+      name: "5–95 % of runs",
+      x: t,
+      y: p05,
+      mode: "lines",
+      line: { width: 0 },
+      fill: "tonexty",
+      fillcolor: theme.band,
+      hoverinfo: "skip",
+    },
+    {
+      name: "Median SOC",
+      x: t,
+      y: median,
+      mode: "lines",
+      line: { color: theme.accent, width: 2.5 },
+      customdata: t.map((_, i) => [p05[i], p95[i]]),
+      hovertemplate:
+        "t = %{x:.0f} min<br>median SOC %{y:.1%}<br>5–95 %: %{customdata[0]:.1%}–%{customdata[1]:.1%}<extra></extra>",
+    },
+  ];
+  if (events && events.min_soc) {
+    traces.push({
+      name: "Median lowest SOC",
+      x: [events.min_soc.t_min],
+      y: [events.min_soc.median],
+      mode: "markers",
+      marker: { color: theme.marker, size: 9, symbol: "triangle-down" },
+      hovertemplate: "Median lowest SOC %{y:.1%} at %{x:.0f} min<extra></extra>",
+    });
+  }
+  const caption = document.getElementById("soc-caption");
+  const full = events && events.first_full_charge_t_min ? events.first_full_charge_t_min.median : null;
+  caption.textContent =
+    "State of charge of the runs still flying: median and the 5–95 % band across runs" +
+    (full === null || full === undefined ? "." : `; median first full charge at ${formatMinutes(full)} min.`);
+  const layout = baseLayout(theme, {
+    xaxis: { title: { text: "Mission time (min)" }, rangemode: "tozero" },
+    yaxis: { title: { text: "State of charge" }, range: [0, 1.02], tickformat: ".0%" },
+    legend: { orientation: "h", y: -0.22 },
+    margin: { l: 64, r: 16, t: 16, b: 88 },
+  });
+  return window.Plotly.newPlot("soc-plot", traces, layout, PLOT_CONFIG);
+}
+
 const QUANTILES = [
   ["min", "Minimum"],
   ["p05", "5th percentile"],
@@ -288,7 +345,7 @@ function showResult(result) {
   resultBlock.hidden = false;
   quantileTable(result);
   metaList(result);
-  Promise.all([survivalPlot(result, theme), histogramPlot(result, theme)]).then(() => {
+  Promise.all([survivalPlot(result, theme), histogramPlot(result, theme), socPlot(result, theme)]).then(() => {
     root.dataset.plotted = "true";
   });
 }
