@@ -19,8 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simcore import clearsky, patterns, temperature
-from simcore.aircraft.model import Aircraft, load_aircraft
+from simcore import clearsky, patterns, records, temperature
+from simcore.aircraft.model import Aircraft
+from simcore.aircraft.performance import PerformanceAircraft
+from simcore.batteries import pack_params
 from simcore.battery import BatteryParams, load_battery
 from simcore.climate import Climate, load_climate
 from simcore.clouds import CloudParams
@@ -28,7 +30,7 @@ from simcore.data import load_record
 from simcore.profile import FlightProfile, ProfileInputs
 from simcore.profile_cache import build_profile
 from simcore.pv import PVParams, load_pv
-from simcore.request import Clouds, Design, Mission, MissionRequest, hhmm_to_hours
+from simcore.request import SIX_DOF_DESIGN, Clouds, Design, Mission, MissionRequest, hhmm_to_hours
 from simcore.trajectory import Trajectory, TrajectoryError, check_flyable
 
 
@@ -78,7 +80,7 @@ class MissionSetup:
     irradiance: IrradianceModel
     clouds: CloudParams | None  # None: clear sky
     temperature_overrides: tuple[float | None, float | None, float | None, float | None]
-    aircraft: Aircraft
+    aircraft: Aircraft | PerformanceAircraft
     pv: PVParams  # eta_ref = η_c,ref from the request or the calibration (cell_efficiency_ref)
     pv_area_m2: float
     battery: BatteryParams  # scaled to the design capacity
@@ -201,7 +203,7 @@ def profile_inputs(request: MissionRequest) -> ProfileInputs:
     TrajectoryError
         If the trajectory cannot be flown (see :func:`trajectory_for`).
     """
-    aircraft = load_aircraft(request.design.aircraft)
+    aircraft = records.flight_model(request.design.aircraft)
     mission = request.mission
     return ProfileInputs(
         aircraft=aircraft,
@@ -246,7 +248,13 @@ def cell_efficiency_ref(design: Design, calibration: Calibration, pv: PVParams) 
 
 def check_request(request: MissionRequest) -> None:
     """Checks that need the model (trajectory geometry); raises :class:`RequestError` naming the field."""
-    turn = load_aircraft(request.design.aircraft).turn
+    if request.mission.fidelity == "six_dof" and records.record_kind(request.design.aircraft) == records.PERFORMANCE:
+        raise RequestError(
+            ("mission", "fidelity"),
+            "a performance aircraft record has no 6-DoF model (derivatives, inertia, autopilot): "
+            "use fidelity 'quasi_steady'",
+        )
+    turn = records.flight_model(request.design.aircraft).turn
     try:
         trajectory_for(request.mission, turn.bank_rad, turn.roll_rate_rad_s)
     except TrajectoryError as err:
@@ -281,12 +289,8 @@ def prepare(request: MissionRequest) -> MissionSetup:
     loc = request.location
     climate = load_climate(loc.climate)
     design = request.design
-    aircraft = load_aircraft(design.aircraft)
-    calibration = read_calibration(design.aircraft)
-
-    pv_record = load_pv()
-    pv = dataclasses.replace(pv_record, eta_ref=cell_efficiency_ref(design, calibration, pv_record))
-    battery = load_battery().for_capacity(design.battery_capacity_ah)
+    aircraft = records.flight_model(design.aircraft)
+    pv, pv_area_m2, battery, subsystem_power_w = _energy_system(design, aircraft)
     temp = request.temperature
     to_h = _optional_hours
     mission = request.mission
@@ -304,11 +308,9 @@ def prepare(request: MissionRequest) -> MissionSetup:
         temperature_overrides=(temp.t_min_c, temp.t_max_c, to_h(temp.t_min_time_lst), to_h(temp.t_max_time_lst)),
         aircraft=aircraft,
         pv=pv,
-        pv_area_m2=design.solar_coverage * aircraft.geometry.wing_area_m2,
+        pv_area_m2=pv_area_m2,
         battery=battery,
-        subsystem_power_w=(
-            calibration.subsystem_power_w if design.subsystem_power_w is None else design.subsystem_power_w
-        ),
+        subsystem_power_w=subsystem_power_w,
         initial_soc=mission.initial_soc,
         min_soc=mission.min_soc,
         max_duration_s=mission.max_duration_h * 3600.0,
@@ -317,6 +319,44 @@ def prepare(request: MissionRequest) -> MissionSetup:
         seed=request.monte_carlo.seed,
         profile=flight_profile(request),
     )
+
+
+def _energy_system(
+    design: Design, aircraft: Aircraft | PerformanceAircraft
+) -> tuple[PVParams, float, BatteryParams, float]:
+    """PV parameters, PV area [m2], pack and P_sub [W] of a design (docs/model.md §5, §9).
+
+    A 6-DoF record takes the PV record, the study's pack and the calibration of its data file; a
+    performance record brings its own PV, pack and avionics draw. Explicit design values override.
+    """
+    if isinstance(aircraft, PerformanceAircraft):
+        record = aircraft.record
+        pv_spec = record.pv
+        loss = pv_spec.mppt_loss
+        pv = PVParams(
+            eta_ref=pv_spec.module_efficiency if design.pv_efficiency_ref is None else design.pv_efficiency_ref,
+            beta_ref_per_k=pv_spec.temperature_coefficient_per_k,
+            t_ref_c=25.0,
+            eta_camber=pv_spec.camber_factor,
+            mppt_a_w=0.0 if loss is None else loss.a_w,
+            mppt_b=1.0 - pv_spec.mppt_efficiency if loss is None else loss.b,
+            mppt_c_per_w=0.0 if loss is None else loss.c_per_w,
+        )
+        wing_area_m2 = aircraft.wing_area_m2
+        area = pv_spec.area_m2 if design.solar_coverage is None else design.solar_coverage * wing_area_m2
+        pack = pack_params(record.battery)
+        sub_w = record.avionics_power_w
+    else:
+        calibration = read_calibration(aircraft.name)
+        pv_record = load_pv()
+        pv = dataclasses.replace(pv_record, eta_ref=cell_efficiency_ref(design, calibration, pv_record))
+        coverage = SIX_DOF_DESIGN["solar_coverage"] if design.solar_coverage is None else design.solar_coverage
+        area = coverage * aircraft.geometry.wing_area_m2
+        pack = load_battery().for_capacity(SIX_DOF_DESIGN["battery_capacity_ah"])
+        sub_w = calibration.subsystem_power_w
+    if design.battery_capacity_ah is not None:
+        pack = pack.for_capacity(design.battery_capacity_ah)
+    return pv, area, pack, sub_w if design.subsystem_power_w is None else design.subsystem_power_w
 
 
 def _optional_hours(value: str | None) -> float | None:

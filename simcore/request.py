@@ -22,6 +22,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
+from simcore.aircraft.performance import PerformanceRecord
 from simcore.data import available
 
 #: Cloud-type presets of docs/model.md §4.2: (k_min,DNI, k_max,DHI).
@@ -148,10 +149,26 @@ class Temperature(_Block):
         return self
 
 
+#: The design of a 6-DoF record, which carries no PV or battery of its own: what null means for it.
+SIX_DOF_DESIGN = {"solar_coverage": 0.3, "battery_capacity_ah": 3.195}
+
+
 class Design(_Block):
-    aircraft: str = Field("cularis", description="built-in aircraft record")
-    solar_coverage: float = Field(0.3, ge=0.0, le=1.0, description="α_S, PV area / wing area")
-    battery_capacity_ah: float = Field(3.195, gt=0.0, le=100.0)
+    aircraft: str | PerformanceRecord = Field(
+        "cularis", description="a built-in aircraft record by name, or an inline performance record"
+    )
+    solar_coverage: float | None = Field(
+        0.3,
+        ge=0.0,
+        le=1.0,
+        description="α_S, PV area / wing area; null = the record's PV (default 0.3 for a 6-DoF record, else null)",
+    )
+    battery_capacity_ah: float | None = Field(
+        3.195,
+        gt=0.0,
+        le=10_000.0,
+        description="the record's pack scaled to this capacity; null = the record's (default 3.195 Ah, 6-DoF)",
+    )
     pv_efficiency_ref: float | None = Field(
         None,
         gt=0.0,
@@ -165,13 +182,33 @@ class Design(_Block):
     )
     subsystem_power_w: float | None = Field(None, ge=0.0, le=1000.0, description="P_sub; null = calibrated value")
 
+    @model_validator(mode="before")
+    @classmethod
+    def _record_design(cls, data: object) -> object:
+        # A performance record has its own PV and pack: unless given, the design takes them.
+        if isinstance(data, dict) and _is_performance(data.get("aircraft", "cularis")):
+            data = {"solar_coverage": None, "battery_capacity_ah": None, **data}
+        return data
+
     @field_validator("aircraft")
     @classmethod
-    def _known_aircraft(cls, value: str) -> str:
-        known = available("aircraft")
-        if value not in known:
-            raise _field_error(f"unknown aircraft {value!r}; allowed: {', '.join(known)}")
+    def _known_aircraft(cls, value: str | PerformanceRecord) -> str | PerformanceRecord:
+        if isinstance(value, str):
+            known = available("aircraft")
+            if value not in known:
+                raise _field_error(f"unknown aircraft {value!r}; allowed: {', '.join(known)}")
         return value
+
+
+def _is_performance(aircraft: object) -> bool:
+    """Whether ``design.aircraft`` (raw or validated) names or holds a performance record."""
+    from simcore.records import PERFORMANCE, record_kind
+
+    if isinstance(aircraft, dict):
+        return aircraft.get("kind") == PERFORMANCE
+    if isinstance(aircraft, str) and aircraft not in available("aircraft"):
+        return False
+    return isinstance(aircraft, (str, PerformanceRecord)) and record_kind(aircraft) == PERFORMANCE
 
 
 class Diamond(_Block):

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simcore.aircraft.model import Aircraft
+from simcore.aircraft.performance import PerformanceAircraft, PerformanceTrims
 from simcore.aircraft.trim import TrimResult, glide, trim
 from simcore.gravity import gravity_ms2
 from simcore.trajectory import (
@@ -224,7 +225,7 @@ def _resample(knots: _Knots, dt_s: float, origin_ne: np.ndarray) -> dict[str, np
 
 
 def quasi_steady_segments(
-    aircraft: Aircraft,
+    aircraft: Aircraft | PerformanceAircraft,
     trajectory: Trajectory,
     airspeed_ms: float,
     altitude_msl_m: float,
@@ -236,7 +237,7 @@ def quasi_steady_segments(
     Parameters
     ----------
     aircraft, trajectory
-        What flies where.
+        What flies where; a performance record flies its power curve (:mod:`simcore.aircraft.performance`).
     airspeed_ms : float
         True airspeed, constant [m s-1].
     altitude_msl_m : float
@@ -255,7 +256,10 @@ def quasi_steady_segments(
     """
     elevation = altitude_msl_m - trajectory.start_agl_m
     g = float(gravity_ms2(math.radians(latitude_deg), altitude_msl_m))
-    trims = _Trims(aircraft, airspeed_ms, latitude_deg)
+    if isinstance(aircraft, PerformanceAircraft):
+        trims = PerformanceTrims(aircraft, airspeed_ms, latitude_deg)
+    else:
+        trims = _Trims(aircraft, airspeed_ms, latitude_deg)
     path = _Path(trajectory, trims, elevation, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s, g)
     initial_turns, loop_turns = corner_turns(trajectory)
     first = trajectory.loop_first_index
