@@ -14,11 +14,16 @@ the study's 3S pack (``simcore/data/battery/li_ion_3s.toml``): the generic ``li-
 from __future__ import annotations
 
 import dataclasses
-from typing import Literal
+import math
+import tomllib
+from functools import cache
+from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic_core import PydanticCustomError
 
 from simcore.battery import BatteryParams, load_battery
+from simcore.data import DATA_DIR
 
 #: Cells of the study's reference pack, and their nominal voltage [V].
 _REFERENCE_SERIES = 3
@@ -58,7 +63,102 @@ class TremblayPack(_Spec):
     tremblay: TremblayParams
 
 
-BatterySpec = GenericPack | TremblayPack
+class CellPack(_Spec):
+    """``series`` × ``parallel`` cells of the built-in library (``simcore/data/battery/cells.toml``)."""
+
+    cell: str = Field(description="a cell of the built-in library")
+    series: int = Field(ge=1, le=400)
+    parallel: int = Field(1, ge=1, le=400)
+
+    @field_validator("cell")
+    @classmethod
+    def _known_cell(cls, value: str) -> str:
+        known = sorted(cell_library())
+        if value not in known:
+            raise PydanticCustomError("value_error", f"unknown cell {value!r}; allowed: {', '.join(known)}")
+        return value
+
+
+BatterySpec = GenericPack | CellPack | TremblayPack
+
+
+@cache
+def cell_library() -> dict[str, dict[str, Any]]:
+    """The built-in cells by name, as their datasheet values."""
+    with (DATA_DIR / "battery" / "cells.toml").open("rb") as fh:
+        return tomllib.load(fh)
+
+
+class DatasheetPoints(_Spec):
+    """What a cell's datasheet gives for the fit of Tremblay & Dessaint (2009), at one discharge current.
+
+    Points of the constant-current discharge curve: fully charged, end of the exponential zone,
+    end of the nominal zone; the rated capacity, internal resistance and that current.
+    """
+
+    full_voltage_v: float = Field(gt=0.0, description="V_full, fully charged")
+    exponential_voltage_v: float = Field(gt=0.0, description="V_exp, end of the exponential zone")
+    exponential_capacity_ah: float = Field(gt=0.0, description="Q_exp, charge drawn at V_exp")
+    nominal_voltage_v: float = Field(gt=0.0, description="V_nom, end of the nominal zone")
+    nominal_capacity_ah: float = Field(gt=0.0, description="Q_nom, charge drawn at V_nom")
+    capacity_ah: float = Field(gt=0.0, description="Q, maximum capacity")
+    r_ohm: float = Field(ge=0.0, description="internal resistance")
+    current_a: float = Field(gt=0.0, description="discharge current of the curve")
+    charge_voltage_v: float | None = Field(None, gt=0.0, description="CV charge limit; default V_full")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> DatasheetPoints:
+        if not self.full_voltage_v > self.exponential_voltage_v > self.nominal_voltage_v:
+            raise PydanticCustomError("value_error", "need full_voltage_v > exponential_voltage_v > nominal_voltage_v")
+        if not self.exponential_capacity_ah < self.nominal_capacity_ah < self.capacity_ah:
+            raise PydanticCustomError("value_error", "need exponential_capacity_ah < nominal_capacity_ah < capacity_ah")
+        return self
+
+
+def fit_tremblay(points: DatasheetPoints) -> TremblayParams:
+    """Tremblay parameters from datasheet points (Tremblay & Dessaint 2009, §3; docs/model.md §5).
+
+    A = V_full − V_exp;  B = 3 / Q_exp (the exponential term has decayed to e⁻³ at Q_exp);
+    K = (V_full − V_nom + A (e^(−B Q_nom) − 1)) (Q − Q_nom) / Q_nom;
+    E₀ = V_full + K + R i − A.
+    """
+    a_v = points.full_voltage_v - points.exponential_voltage_v
+    b_per_ah = 3.0 / points.exponential_capacity_ah
+    q, q_nom = points.capacity_ah, points.nominal_capacity_ah
+    k_v_per_ah = (
+        (points.full_voltage_v - points.nominal_voltage_v + a_v * (math.exp(-b_per_ah * q_nom) - 1.0))
+        * (q - q_nom)
+        / q_nom
+    )
+    e0_v = points.full_voltage_v + k_v_per_ah + points.r_ohm * points.current_a - a_v
+    return TremblayParams(
+        capacity_ah=q,
+        e0_v=e0_v,
+        k_v_per_ah=k_v_per_ah,
+        a_v=a_v,
+        b_per_ah=b_per_ah,
+        r_ohm=points.r_ohm,
+        v_max_v=points.charge_voltage_v or points.full_voltage_v,
+    )
+
+
+def cell_pack(spec: CellPack) -> BatteryParams:
+    """``series`` × ``parallel`` library cells: the generic Li-ion curve at the cell's capacity and voltage,
+    with the cell's datasheet resistance and charge voltage (``cells.toml``)."""
+    cell = cell_library()[spec.cell]
+    one = generic_pack(GenericPack(chemistry="li-ion", energy_wh=cell["capacity_ah"] * 3.7, nominal_voltage_v=3.7))
+    ratio = cell["nominal_voltage_v"] / CELL_NOMINAL_V["li-ion"]
+    string = dataclasses.replace(
+        one,
+        e0_v=one.e0_v * ratio * spec.series,
+        k_v_per_ah=one.k_v_per_ah * ratio * spec.series,
+        a_v=one.a_v * ratio * spec.series,
+        r_ohm=cell["r_ohm"] * spec.series,
+        v_max_v=cell["charge_voltage_v"] * spec.series,
+        kp_a_per_v=one.kp_a_per_v / spec.series,
+        ki_a_per_vs=one.ki_a_per_vs / spec.series,
+    )
+    return string.scaled(spec.parallel)
 
 
 def series_cells(chemistry: str, nominal_voltage_v: float) -> int:
@@ -87,4 +187,6 @@ def pack_params(spec: BatterySpec) -> BatteryParams:
     """The :class:`~simcore.battery.BatteryParams` of a record's ``battery`` block."""
     if isinstance(spec, TremblayPack):
         return BatteryParams(**spec.tremblay.model_dump())
+    if isinstance(spec, CellPack):
+        return cell_pack(spec)
     return generic_pack(spec)
