@@ -12,11 +12,12 @@ from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from app.api.routes import dashboard, health, missions, studies
+from app.aircraft_store import AircraftStore
+from app.api.routes import aircraft, dashboard, health, missions, studies
 from app.db import create_db_engine, upgrade
 from app.queue import JobQueue
 from app.settings import Settings, load_settings
-from simcore import __version__
+from simcore import __version__, records
 
 log = logging.getLogger(__name__)
 
@@ -91,6 +92,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.queue = JobQueue(engine, settings)
+    app.state.aircraft = AircraftStore(engine)
+    records.set_stored_lookup(app.state.aircraft.content)
     app.add_exception_handler(Exception, _internal_error)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
     if settings.cors_origins:
@@ -101,6 +104,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             allow_headers=["Authorization", "Content-Type"],
         )
     app.include_router(missions.router)
+    app.include_router(aircraft.router)
     app.include_router(studies.router)
     app.include_router(health.router)
     app.include_router(dashboard.router)

@@ -233,3 +233,15 @@ units = Unit.__table__
 unit_payloads = UnitPayload.__table__
 job_results = JobResult.__table__
 workers = Worker.__table__
+
+
+class AircraftRecordRow(Base):
+    """A stored aircraft record: named once, never changed (a new version is a new name)."""
+
+    __tablename__ = "aircraft_records"
+
+    name: Mapped[str] = mapped_column(String(64), primary_key=True)
+    kind: Mapped[str] = mapped_column(String(16))
+    content: Mapped[dict[str, Any]] = mapped_column(JSON)
+    content_hash: Mapped[str] = mapped_column(String(80))
+    created_at: Mapped[dt.datetime]

@@ -8,12 +8,34 @@ that the request hash covers it.
 
 from __future__ import annotations
 
+import json
+import tomllib
+from collections.abc import Callable
+from typing import Any
+
 from simcore.aircraft.model import Aircraft, load_aircraft
 from simcore.aircraft.performance import PerformanceAircraft, PerformanceRecord, performance_aircraft
 from simcore.data import available, load_record
 
 SIX_DOF = "six_dof"
 PERFORMANCE = "performance"
+
+#: Where stored (not built-in) records are looked up by name: the service sets its database's
+#: lookup; without one only built-in names are known. A request resolves a stored name to its
+#: content at validation, so workers never look one up.
+_stored_lookup: Callable[[str], dict[str, Any] | None] | None = None
+
+
+def set_stored_lookup(lookup: Callable[[str], dict[str, Any] | None] | None) -> None:
+    """Install (or, with None, remove) the lookup of stored records by name."""
+    global _stored_lookup
+    _stored_lookup = lookup
+
+
+def stored_record(name: str) -> PerformanceRecord | None:
+    """The stored record of that name, or None."""
+    content = None if _stored_lookup is None else _stored_lookup(name)
+    return None if content is None else PerformanceRecord.model_validate(content)
 
 
 def builtin_names() -> list[str]:
@@ -47,3 +69,46 @@ def flight_model(aircraft: str | PerformanceRecord) -> Aircraft | PerformanceAir
     """What flies: the 6-DoF :class:`Aircraft` of a six_dof record, or a performance record's model."""
     record = performance_record(aircraft)
     return load_aircraft(aircraft) if record is None else performance_aircraft(record)
+
+
+def builtin_listing() -> list[dict[str, Any]]:
+    """Name, kind and description of every built-in record."""
+    out = []
+    for name in builtin_names():
+        data = load_record("aircraft", name)
+        entry = {"name": name, "kind": str(data.get("kind", SIX_DOF)), "builtin": True,
+                 "description": str(data.get("description", "")), "content_hash": None}  # fmt: skip
+        if entry["kind"] == PERFORMANCE:
+            entry["content_hash"] = builtin_performance(name).content_hash()
+        out.append(entry)
+    return out
+
+
+def builtin_form(name: str) -> dict[str, Any]:
+    """A built-in record in the form a POST takes (a 6-DoF record as its parsed TOML, with its kind)."""
+    if builtin_kind(name) == PERFORMANCE:
+        return builtin_performance(name).model_dump(mode="json")
+    return {"kind": SIX_DOF, **load_record("aircraft", name)}
+
+
+def parse_record_text(text: str, filename: str = "") -> PerformanceRecord:
+    """A performance record from JSON or TOML text (TOML when the name ends in ``.toml`` or JSON fails).
+
+    Raises
+    ------
+    pydantic.ValidationError
+        Naming the field of each problem.
+    ValueError
+        When the text is neither JSON nor TOML.
+    """
+    if filename.endswith(".toml"):
+        data = tomllib.loads(text)
+    else:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError:
+            try:
+                data = tomllib.loads(text)
+            except tomllib.TOMLDecodeError as err:
+                raise ValueError(f"neither JSON nor TOML: {err}") from err
+    return PerformanceRecord.model_validate(data)

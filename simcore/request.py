@@ -193,21 +193,25 @@ class Design(_Block):
     @field_validator("aircraft")
     @classmethod
     def _known_aircraft(cls, value: str | PerformanceRecord) -> str | PerformanceRecord:
-        if isinstance(value, str):
-            known = available("aircraft")
-            if value not in known:
-                raise _field_error(f"unknown aircraft {value!r}; allowed: {', '.join(known)}")
+        from simcore.records import stored_record
+
+        if isinstance(value, str) and value not in available("aircraft"):
+            stored = stored_record(value)
+            if stored is None:
+                known = ", ".join(available("aircraft"))
+                raise _field_error(f"unknown aircraft {value!r}; built in: {known}, or a stored record's name")
+            return stored  # the content, not the name: the request hash covers it
         return value
 
 
 def _is_performance(aircraft: object) -> bool:
     """Whether ``design.aircraft`` (raw or validated) names or holds a performance record."""
-    from simcore.records import PERFORMANCE, record_kind
+    from simcore.records import PERFORMANCE, record_kind, stored_record
 
     if isinstance(aircraft, dict):
         return aircraft.get("kind") == PERFORMANCE
     if isinstance(aircraft, str) and aircraft not in available("aircraft"):
-        return False
+        return stored_record(aircraft) is not None
     return isinstance(aircraft, (str, PerformanceRecord)) and record_kind(aircraft) == PERFORMANCE
 
 

@@ -1,5 +1,5 @@
 """Command groups of the ``sortie`` CLI. Each module exposes ``register(subparsers)``."""
 
-from sortie.commands import battery, calibrate, profile, reproduce, service, simulate, study
+from sortie.commands import aircraft, battery, calibrate, profile, reproduce, service, simulate, study
 
-MODULES = [simulate, calibrate, profile, study, reproduce, service, battery]
+MODULES = [simulate, calibrate, profile, study, reproduce, service, battery, aircraft]

@@ -1,0 +1,76 @@
+"""``/api/v1/aircraft``: the built-in and stored aircraft records; stored ones are added once, never changed."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, HTTPException, Request, Response, status
+from pydantic import BaseModel
+
+from app.aircraft_store import AircraftStore, NameTaken
+from app.api.deps import WriteAccess
+from app.api.schemas import Problem
+from simcore import records
+from simcore.aircraft.performance import PerformanceRecord
+
+router = APIRouter(prefix="/api/v1/aircraft", tags=["aircraft"])
+
+
+class AircraftEntry(BaseModel):
+    name: str
+    kind: str
+    builtin: bool
+    description: str = ""
+    content_hash: str | None = None
+
+
+class AircraftStored(BaseModel):
+    name: str
+    content_hash: str
+    created: bool
+
+
+def _store(request: Request) -> AircraftStore:
+    return request.app.state.aircraft
+
+
+@router.get("", response_model=list[AircraftEntry])
+def list_aircraft(request: Request) -> list[AircraftEntry]:
+    """Built-in records, then the stored ones, by name."""
+    entries = records.builtin_listing() + _store(request).listing()
+    return [AircraftEntry(**e) for e in entries]
+
+
+_NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": Problem, "description": "no such record"}}
+
+
+@router.get("/{name}", response_model=dict[str, Any], responses=_NOT_FOUND)
+def get_aircraft(name: str, request: Request) -> dict[str, Any]:
+    """The record in the form ``POST`` takes."""
+    if name in records.builtin_names():
+        return records.builtin_form(name)
+    content = _store(request).content(name)
+    if content is None:
+        raise HTTPException(status.HTTP_404_NOT_FOUND, f"no aircraft record {name!r}")
+    return content
+
+
+@router.post(
+    "",
+    status_code=status.HTTP_201_CREATED,
+    response_model=AircraftStored,
+    dependencies=[WriteAccess],
+    responses={
+        200: {"model": AircraftStored, "description": "the same record was already stored"},
+        409: {"model": Problem, "description": "the name is built in or taken by another record"},
+    },
+)
+def add_aircraft(record: PerformanceRecord, request: Request, response: Response) -> AircraftStored:
+    """Store a performance record under its name (201), once; the same content again is 200."""
+    try:
+        created = _store(request).add(record)
+    except NameTaken as err:
+        raise HTTPException(status.HTTP_409_CONFLICT, str(err)) from err
+    if not created:
+        response.status_code = status.HTTP_200_OK
+    return AircraftStored(name=record.name, content_hash=record.content_hash(), created=created)
