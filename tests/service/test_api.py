@@ -212,6 +212,8 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         "/api/v1/studies/{study_id}",
         "/api/v1/studies/{study_id}/result",
         "/api/v1/studies/{study_id}/figures",
+        "/api/v1/aircraft",
+        "/api/v1/aircraft/{name}",
         "/healthz",
         "/readyz",
     }
@@ -226,6 +228,7 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         ("get", "/api/v1/studies/{study_id}", "200"): "StudyStatus",
         ("delete", "/api/v1/studies/{study_id}", "200"): "StudyStatus",
         ("get", "/api/v1/studies/{study_id}/figures", "200"): "StudyFigures",
+        ("post", "/api/v1/aircraft", "201"): "AircraftStored",
         ("get", "/readyz", "200"): "Readiness",
         ("get", "/healthz", "200"): "Health",
     }
