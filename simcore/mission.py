@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -159,7 +160,9 @@ def cloud_params(clouds: Clouds) -> CloudParams:
     )
 
 
-def trajectory_for(mission: Mission, bank_rad: float, roll_rate_rad_s: float) -> Trajectory:
+def trajectory_for(
+    mission: Mission, bank_rad: float, roll_rate_rad_s: float, min_loiter_leg_m: float = 0.0
+) -> Trajectory:
     """The trajectory of a request's mission block, checked to be flyable. docs/model.md §3.
 
     Parameters
@@ -168,6 +171,8 @@ def trajectory_for(mission: Mission, bank_rad: float, roll_rate_rad_s: float) ->
         The request's ``mission`` block: the pattern and its dimensions, the altitude above ground.
     bank_rad, roll_rate_rad_s : float
         The aircraft's turn bank [rad] and roll rate [rad s-1], which set the room each turn needs.
+    min_loiter_leg_m : float
+        Shortest leg of a loiter polygon the flight can follow (:func:`loiter_trajectory`) [m].
 
     Raises
     ------
@@ -185,10 +190,50 @@ def trajectory_for(mission: Mission, bank_rad: float, roll_rate_rad_s: float) ->
         traj = patterns.variable_altitude_diamond(
             mission.diamond.entry_leg_m, mission.diamond.leg_m, va.transition_m, va.climb_m, va.buffer_m, agl
         )
+    elif mission.trajectory == "loiter":
+        return loiter_trajectory(mission, bank_rad, roll_rate_rad_s, min_loiter_leg_m)
     else:
         traj = patterns.from_waypoints(mission.waypoints_ne_m, mission.entry_waypoints_ne_m, agl)
     check_flyable(traj, mission.airspeed_ms, bank_rad, roll_rate_rad_s)
     return traj
+
+
+#: Sides of the loiter polygon, most first: the finest polygon whose legs hold their turns is flown.
+LOITER_SIDES = (24, 18, 16, 12, 10, 8, 6, 5, 4, 3)
+#: Shortest loiter leg the 6-DoF autopilot follows, in acceptance radii: a shorter leg is within
+#: R_t of its end soon after its start, and the pure pursuit skips it (docs/model.md §2).
+SIX_DOF_LOITER_LEG_PER_ACCEPTANCE = 2.4
+
+
+def loiter_trajectory(mission: Mission, bank_rad: float, roll_rate_rad_s: float, min_leg_m: float = 0.0) -> Trajectory:
+    """The loiter circle as the finest flyable regular polygon of :data:`LOITER_SIDES` (docs/model.md §3).
+
+    The quasi-steady flight turns at each corner, so the legs need only hold their turns; the
+    6-DoF autopilot needs legs of at least ``min_leg_m`` as well, and its pursuit rounds the
+    polygon's corners toward the circle (a pentagon for the default 60 m).
+
+    Raises
+    ------
+    TrajectoryError
+        Naming ``mission.loiter.radius_m`` when even a square is too tight for the aircraft's turns.
+    """
+    error: TrajectoryError | None = None
+    radius = mission.loiter.radius_m
+    for sides in LOITER_SIDES:
+        if 2.0 * radius * math.tan(math.pi / sides) < min_leg_m:
+            continue
+        traj = patterns.loiter(radius, sides, mission.altitude_agl_m)
+        try:
+            check_flyable(traj, mission.airspeed_ms, bank_rad, roll_rate_rad_s)
+        except TrajectoryError as err:
+            error = err
+            continue
+        return traj
+    raise TrajectoryError(
+        "mission.loiter.radius_m",
+        f"a loiter of {radius:g} m radius is too tight for this aircraft at {mission.airspeed_ms:g} m/s"
+        + (f" ({error.message})" if error else f" (its autopilot needs legs of at least {min_leg_m:.0f} m)"),
+    )
 
 
 def profile_inputs(request: MissionRequest) -> ProfileInputs:
@@ -207,7 +252,9 @@ def profile_inputs(request: MissionRequest) -> ProfileInputs:
     mission = request.mission
     return ProfileInputs(
         aircraft=aircraft,
-        trajectory=trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s),
+        trajectory=trajectory_for(
+            mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s, _min_loiter_leg_m(aircraft, mission)
+        ),
         airspeed_ms=mission.airspeed_ms,
         altitude_msl_m=request.location.elevation_m + mission.altitude_agl_m,
         latitude_deg=request.location.latitude_deg,
@@ -254,11 +301,21 @@ def check_request(request: MissionRequest) -> None:
             "a performance aircraft record has no 6-DoF model (derivatives, inertia, autopilot): "
             "use fidelity 'quasi_steady'",
         )
-    turn = records.flight_model(request.design.aircraft).turn
+    aircraft = records.flight_model(request.design.aircraft)
+    turn = aircraft.turn
     try:
-        trajectory_for(request.mission, turn.bank_rad, turn.roll_rate_rad_s)
+        trajectory_for(
+            request.mission, turn.bank_rad, turn.roll_rate_rad_s, _min_loiter_leg_m(aircraft, request.mission)
+        )
     except TrajectoryError as err:
         raise RequestError(tuple(err.field.split(".")), err.message) from err
+
+
+def _min_loiter_leg_m(aircraft: Aircraft | PerformanceAircraft, mission: Mission) -> float:
+    """The shortest loiter leg the flight of ``mission.fidelity`` follows [m] (:func:`loiter_trajectory`)."""
+    if mission.fidelity != "six_dof" or isinstance(aircraft, PerformanceAircraft):
+        return 0.0
+    return SIX_DOF_LOITER_LEG_PER_ACCEPTANCE * aircraft.autopilot.pursuit.acceptance_radius_m
 
 
 def _irradiance(request: MissionRequest, climate: Climate) -> IrradianceModel:

@@ -160,3 +160,28 @@ def variable_altitude_diamond(
         loop_agl_m=np.array(altitudes),
         leg_fields=("mission.diamond.entry_leg_m", *fields),
     )
+
+
+def loiter(radius_m: float = 60.0, sides: int = 12, altitude_agl_m: float = 100.0) -> Trajectory:
+    """A loiter circle of ``radius_m`` flown clockwise as a regular polygon of ``sides`` waypoints. docs/model.md §3.
+
+    The centre lies ``radius_m`` east of the origin. The aircraft starts ``radius_m`` south of the
+    first corner on a straight entry leg north into the circle, which it then flies clockwise
+    (right turns). The polygon circumscribes the circle (its legs touch it at their middles, the
+    first at the origin) and the turns at its corners cut inside, so the flown path stays close to
+    the circle on both sides.
+    """
+    if sides < 3:
+        raise TrajectoryError("mission.loiter.radius_m", "a loiter polygon needs at least 3 sides")
+    vertex_r = radius_m / np.cos(np.pi / sides)
+    # bearings from the centre (from north, clockwise); the origin is due west (270°) of the centre
+    bearings = np.radians(270.0 - 180.0 / sides + 360.0 * np.arange(sides) / sides)
+    loop = np.array([0.0, radius_m]) + vertex_r * np.column_stack([np.cos(bearings), np.sin(bearings)])
+    return Trajectory(
+        name="loiter",
+        entry_ne_m=loop[:1] - np.array([[radius_m, 0.0]]),
+        entry_agl_m=np.array([altitude_agl_m]),
+        loop_ne_m=loop,
+        loop_agl_m=np.full(sides, altitude_agl_m),
+        leg_fields=("mission.loiter.radius_m",) * (sides + 1),
+    )

@@ -232,8 +232,12 @@ class VariableAltitude(_Block):
     buffer_m: float = Field(50.0, ge=0.0, le=5000.0, description="level buffers after and before the turns")
 
 
+class Loiter(_Block):
+    radius_m: float = Field(60.0, ge=10.0, le=5000.0, description="radius of the loiter circle")
+
+
 class Mission(_Block):
-    trajectory: Literal["diamond", "lawnmower", "variable_altitude_diamond", "waypoints"] = "diamond"
+    trajectory: Literal["diamond", "lawnmower", "variable_altitude_diamond", "waypoints", "loiter"] = "diamond"
     waypoints_ne_m: list[tuple[float, float]] | None = Field(
         None, max_length=1000, description="closed loop of (north, east) points [m] for trajectory=waypoints"
     )
@@ -243,6 +247,7 @@ class Mission(_Block):
     diamond: Diamond = Diamond()
     lawnmower: Lawnmower = Lawnmower()
     variable_altitude: VariableAltitude = VariableAltitude()
+    loiter: Loiter = Loiter()
     fidelity: Literal["six_dof", "quasi_steady"] = "six_dof"
     altitude_agl_m: float = Field(100.0, gt=0.0, le=3000.0)
     airspeed_ms: float = Field(12.4, ge=8.0, le=25.0, description="true airspeed held by the autopilot")
