@@ -43,9 +43,12 @@ class AircraftStore:
         return None if row is None else dict(row.content)
 
     def listing(self) -> list[dict[str, Any]]:
-        """Name, kind, hash and description of every stored record, by name."""
-        with self.engine.connect() as conn:
-            rows = conn.execute(sa.select(TABLE).order_by(TABLE.c.name)).all()
+        """Name, kind, hash and description of every stored record, by name (none when the table cannot be read)."""
+        try:
+            with self.engine.connect() as conn:
+                rows = conn.execute(sa.select(TABLE).order_by(TABLE.c.name)).all()
+        except SQLAlchemyError:
+            return []
         return [
             {"name": r.name, "kind": r.kind, "builtin": False, "description": r.content.get("description", ""),
              "content_hash": r.content_hash}

@@ -9,13 +9,17 @@ that the request hash covers it.
 from __future__ import annotations
 
 import json
+import math
 import tomllib
 from collections.abc import Callable
 from typing import Any
 
 from simcore.aircraft.model import Aircraft, load_aircraft
 from simcore.aircraft.performance import PerformanceAircraft, PerformanceRecord, performance_aircraft
+from simcore.aircraft.trim import trim
+from simcore.atmosphere import density_kgm3
 from simcore.data import available, load_record
+from simcore.gravity import gravity_ms2
 
 SIX_DOF = "six_dof"
 PERFORMANCE = "performance"
@@ -112,3 +116,31 @@ def parse_record_text(text: str, filename: str = "") -> PerformanceRecord:
             except tomllib.TOMLDecodeError as err:
                 raise ValueError(f"neither JSON nor TOML: {err}") from err
     return PerformanceRecord.model_validate(data)
+
+
+def power_curve(aircraft: str | PerformanceRecord, airspeeds_ms: list[float], altitude_msl_m: float = 206.0) -> dict:
+    """Level-flight electric power and (C_L, C_D) against airspeed at ``altitude_msl_m`` (the record's page).
+
+    A performance record's power law (docs/model.md §1.1); a 6-DoF record's trims (§1). Airspeeds
+    a 6-DoF trim cannot reach are left out.
+    """
+    model = flight_model(aircraft)
+    latitude_deg = 52.2297
+    rho = float(density_kgm3(altitude_msl_m))
+    g = float(gravity_ms2(math.radians(latitude_deg), altitude_msl_m))
+    speeds, power, cl, cd = [], [], [], []
+    for v in airspeeds_ms:
+        if isinstance(model, PerformanceAircraft):
+            p, c = model.electric_power_w(v, rho, g)
+            d = float(model.drag.cd(c))
+        else:
+            try:
+                t = trim(model, v, altitude_msl_m, latitude_deg)
+            except (RuntimeError, ValueError):
+                continue
+            p, c, d = t.prop_power_w, t.cl, t.cd
+        speeds.append(float(v))
+        power.append(float(p))
+        cl.append(float(c))
+        cd.append(d)
+    return {"airspeed_ms": speeds, "electric_w": power, "cl": cl, "cd": cd, "air_density_kgm3": rho}

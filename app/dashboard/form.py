@@ -9,11 +9,13 @@ appears in the form without touching the dashboard.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 from pydantic import TypeAdapter
 
+from simcore import records
 from simcore.data import available, load_record
 from simcore.request import CLOUD_PRESETS, HHMM, Location, MissionRequest
 
@@ -279,7 +281,7 @@ SECTIONS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ),
     ("Date and time", ("date", "start_time_lst", "required_duration_min")),
     ("Cloud forecast", ("clouds.enabled", "clouds.preset", "clouds.mean_cloudy_h", "clouds.mean_clear_h")),
-    ("Design", ("design.solar_coverage", "design.battery_capacity_ah")),
+    ("Design", ("design.aircraft", "design.solar_coverage", "design.battery_capacity_ah")),
     ("Monte Carlo", ("monte_carlo.runs", "monte_carlo.seed")),
 )
 
@@ -294,13 +296,20 @@ def request_fields(request: MissionRequest | None = None) -> FormGroup:
     return _group(schema, schema, request.model_dump(mode="json"), "", "Mission request")
 
 
-def mission_form(request: MissionRequest | None = None, max_runs: int | None = None) -> MissionForm:
+def mission_form(
+    request: MissionRequest | None = None, max_runs: int | None = None, aircraft_names: Sequence[str] = ()
+) -> MissionForm:
     """The form of the new-mission page, valued from ``request`` (default: the study's case).
 
-    ``max_runs`` is the server's own cap on ``monte_carlo.runs`` when it is below the schema's.
+    ``max_runs`` is the server's own cap on ``monte_carlo.runs`` when it is below the schema's;
+    ``aircraft_names`` are the records to choose from (the built-in ones when empty).
     """
     everything = request_fields(request)
     by_name = {f.name: f for f in everything.walk()}
+    aircraft = by_name["design.aircraft"]
+    if isinstance(aircraft.value, str):
+        names = tuple(dict.fromkeys([*(aircraft_names or records.builtin_names()), aircraft.value]))
+        by_name[aircraft.name] = replace(aircraft, kind="choice", choices=names)
     runs = by_name["monte_carlo.runs"]
     if max_runs is not None and (runs.maximum is None or max_runs < runs.maximum):
         by_name[runs.name] = replace(runs, maximum=max_runs)

@@ -9,6 +9,7 @@ content hash in the URL so a browser may cache them for good.
 from __future__ import annotations
 
 import hashlib
+import json
 import re
 from functools import cache
 from importlib.resources import files
@@ -16,11 +17,13 @@ from pathlib import Path
 from typing import Any
 
 from fastapi import APIRouter, HTTPException, Query, Request, status
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.templating import Jinja2Templates
+from pydantic import BaseModel, Field, ValidationError
 
 from app.dashboard.form import cloud_presets, location_presets, mission_form
-from simcore import MODEL_VERSION
+from simcore import MODEL_VERSION, records
 from simcore.request import MissionRequest
 from simcore.studies import groups
 from simcore.studies.request import StudyOptions
@@ -31,6 +34,8 @@ STATIC_DIR = PACKAGE_DIR / "static"
 
 #: Mission ids are opaque to the dashboard, but never need more than these characters.
 _MISSION_ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
+#: Aircraft record names (simcore.aircraft.performance.PerformanceRecord.name, and the built-in files).
+_RECORD_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 
 _CONTENT_TYPES = {
     ".js": "text/javascript; charset=utf-8",
@@ -80,10 +85,20 @@ def new_mission_page(request: Request) -> HTMLResponse:
         request,
         "new.html",
         "new",
-        form=mission_form(max_runs=settings.max_runs_per_request if settings is not None else None),
+        form=mission_form(
+            max_runs=settings.max_runs_per_request if settings is not None else None,
+            aircraft_names=_aircraft_names(request),
+        ),
         location_presets=location_presets(),
         cloud_presets=cloud_presets(),
     )
+
+
+def _aircraft_names(request: Request) -> list[str]:
+    """Built-in and stored record names, for the new-mission form's aircraft choice."""
+    store = getattr(request.app.state, "aircraft", None)
+    stored = [] if store is None else [e["name"] for e in store.listing()]
+    return [*records.builtin_names(), *stored]
 
 
 @router.get("/missions", response_class=HTMLResponse)
@@ -134,6 +149,36 @@ def study_page(request: Request, study_id: str) -> HTMLResponse:
     if not _MISSION_ID.match(study_id):
         raise HTTPException(status.HTTP_404_NOT_FOUND, "no such study")
     return _page(request, "study.html", "study", study_id=study_id)
+
+
+@router.get("/aircraft", response_class=HTMLResponse)
+def aircraft_page(request: Request) -> HTMLResponse:
+    """The aircraft records, and a form to add a performance record."""
+    example = json.dumps(records.builtin_form("atlantiksolar") | {"name": "my-aircraft"}, indent=2)
+    return _page(request, "aircraft.html", "aircraft", example=example)
+
+
+@router.get("/aircraft/{name}", response_class=HTMLResponse)
+def aircraft_record_page(request: Request, name: str) -> HTMLResponse:
+    """One record: its power-required curve, its polar and its content."""
+    if not _RECORD_NAME.match(name):
+        raise HTTPException(status.HTTP_404_NOT_FOUND, "no such aircraft record")
+    return _page(request, "aircraft_record.html", "aircraft", name=name)
+
+
+class RecordText(BaseModel):
+    text: str = Field(max_length=200_000)
+
+
+@router.post("/aircraft/parse")
+def parse_aircraft_record(body: RecordText) -> dict[str, Any]:
+    """A pasted JSON or TOML record, checked: its content, or a 422 naming each bad field."""
+    try:
+        return records.parse_record_text(body.text).model_dump(mode="json")
+    except ValidationError as err:
+        raise RequestValidationError(err.errors(include_url=False, include_context=False)) from err
+    except ValueError as err:
+        raise RequestValidationError([{"loc": ["record"], "msg": str(err), "type": "value_error"}]) from err
 
 
 @router.get("/static/{name}")

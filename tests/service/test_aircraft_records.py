@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 from fastapi.testclient import TestClient
 
 from app.settings import Settings
@@ -70,8 +72,6 @@ def test_a_mission_naming_a_stored_record_carries_its_content(client: TestClient
 
 
 def test_sortie_aircraft_commands(tmp_path, monkeypatch, capsys) -> None:
-    import json
-
     from sortie.cli import main
 
     monkeypatch.setenv("SORTIE_DATABASE_URL", f"sqlite:///{tmp_path / 'cli.db'}")
@@ -93,3 +93,19 @@ def test_sortie_aircraft_commands(tmp_path, monkeypatch, capsys) -> None:
     toml.write_text('kind = "performance"\nname = "x"\nmass_kg = -1.0\n')
     assert main(["aircraft", "check", str(toml)]) == 2
     assert "mass_kg" in capsys.readouterr().err
+
+
+def test_the_aircraft_pages(client: TestClient) -> None:
+    page = client.get("/aircraft")
+    assert page.status_code == 200 and 'href="/aircraft"' in page.text and "aircraft.js" in page.text
+    assert client.get("/aircraft/atlantiksolar").status_code == 200
+    curve = client.get("/api/v1/aircraft/atlantiksolar/power-curve").json()
+    assert len(curve["airspeed_ms"]) == len(curve["electric_w"]) > 10
+    # the power-required curve has its minimum between stall and cruise
+    lowest = curve["airspeed_ms"][curve["electric_w"].index(min(curve["electric_w"]))]
+    assert 6.0 < lowest < 9.7
+    toml = 'kind = "performance"\nname = "t"\nmass_kg = -1.0\n'
+    parsed = client.post("/aircraft/parse", json={"text": toml})
+    assert parsed.status_code == 422 and "mass_kg" in parsed.text
+    ok = client.post("/aircraft/parse", json={"text": json.dumps(RECORD)})
+    assert ok.status_code == 200 and ok.json()["name"] == "hawk-2"

@@ -55,6 +55,34 @@ def get_aircraft(name: str, request: Request) -> dict[str, Any]:
     return content
 
 
+class PowerCurve(BaseModel):
+    """Level-flight electric power and the polar against airspeed (docs/model.md §1, §1.1)."""
+
+    airspeed_ms: list[float]
+    electric_w: list[float]
+    cl: list[float]
+    cd: list[float]
+    air_density_kgm3: float
+
+
+#: Airspeeds of the power-required curve [m s-1].
+CURVE_AIRSPEEDS_MS = [6.0 + 0.5 * k for k in range(37)]
+
+
+@router.get("/{name}/power-curve", response_model=PowerCurve, responses=_NOT_FOUND)
+def get_power_curve(name: str, request: Request) -> PowerCurve:
+    """The record's power-required curve and polar at 206 m above sea level."""
+    record: str | PerformanceRecord
+    if name in records.builtin_names():
+        record = name
+    else:
+        content = _store(request).content(name)
+        if content is None:
+            raise HTTPException(status.HTTP_404_NOT_FOUND, f"no aircraft record {name!r}")
+        record = PerformanceRecord.model_validate(content)
+    return PowerCurve(**records.power_curve(record, CURVE_AIRSPEEDS_MS))
+
+
 @router.post(
     "",
     status_code=status.HTTP_201_CREATED,
