@@ -8,7 +8,10 @@ strings do (:meth:`~simcore.battery.BatteryParams.for_capacity`).
 
 The representative Li-ion (NMC/NCA, and LiPo, whose discharge curve is alike) cell is one cell of
 the study's 3S pack (``simcore/data/battery/li_ion_3s.toml``): the generic ``li-ion`` pack of
-35.46 Wh at 11.1 V *is* that pack.
+35.46 Wh at 11.1 V *is* that pack. The representative LiFePO₄ cell *(ours)* is
+:func:`fit_tremblay` of :data:`LIFEPO4_POINTS`, the typical points of a 2.5 Ah 26650 LiFePO₄
+cell's 0.2 C discharge curve (its flat plateau near 3.2–3.3 V, 3.6 V charge limit), with the
+study's charger gains per cell.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from simcore.data import DATA_DIR
 
 #: Cells of the study's reference pack, and their nominal voltage [V].
 _REFERENCE_SERIES = 3
-CELL_NOMINAL_V = {"li-ion": 3.7, "lipo": 3.7}
+CELL_NOMINAL_V = {"li-ion": 3.7, "lipo": 3.7, "lifepo4": 3.2}
 
 
 class _Spec(BaseModel):
@@ -37,7 +40,7 @@ class _Spec(BaseModel):
 class GenericPack(_Spec):
     """A pack of a chemistry given by its energy and nominal voltage."""
 
-    chemistry: Literal["li-ion", "lipo"] = Field(description="li-ion (NMC/NCA) or lipo")
+    chemistry: Literal["li-ion", "lipo", "lifepo4"] = Field(description="li-ion (NMC/NCA), lipo or lifepo4")
     energy_wh: float = Field(gt=0.0, le=100_000.0, description="nominal energy [Wh]")
     nominal_voltage_v: float = Field(gt=0.0, le=1000.0, description="nominal pack voltage [V]")
 
@@ -115,6 +118,20 @@ class DatasheetPoints(_Spec):
         return self
 
 
+#: Typical 0.2 C discharge points of a 2.5 Ah 26650 LiFePO₄ cell *(ours, representative)*.
+LIFEPO4_POINTS = {
+    "full_voltage_v": 3.45,
+    "exponential_voltage_v": 3.32,
+    "exponential_capacity_ah": 0.125,
+    "nominal_voltage_v": 3.2,
+    "nominal_capacity_ah": 2.25,
+    "capacity_ah": 2.5,
+    "r_ohm": 0.008,
+    "current_a": 0.5,
+    "charge_voltage_v": 3.6,
+}
+
+
 def fit_tremblay(points: DatasheetPoints) -> TremblayParams:
     """Tremblay parameters from datasheet points (Tremblay & Dessaint 2009, §3; docs/model.md §5).
 
@@ -166,10 +183,21 @@ def series_cells(chemistry: str, nominal_voltage_v: float) -> int:
     return max(1, round(nominal_voltage_v / CELL_NOMINAL_V[chemistry]))
 
 
+def _reference_string(chemistry: str) -> tuple[BatteryParams, int]:
+    """The representative string of a chemistry and its cells in series (module docstring)."""
+    if chemistry == "lifepo4":
+        study = load_battery()
+        cell = BatteryParams(**fit_tremblay(DatasheetPoints(**LIFEPO4_POINTS)).model_dump())
+        per_cell = _REFERENCE_SERIES  # the study's string gains [A/V] for one of its cells
+        gains = {"kp_a_per_v": study.kp_a_per_v * per_cell, "ki_a_per_vs": study.ki_a_per_vs * per_cell}
+        return dataclasses.replace(cell, **gains), 1
+    return load_battery(), _REFERENCE_SERIES
+
+
 def generic_pack(spec: GenericPack) -> BatteryParams:
     """The Tremblay parameters of a generic pack (module docstring)."""
-    ratio = series_cells(spec.chemistry, spec.nominal_voltage_v) / _REFERENCE_SERIES
-    reference = load_battery()
+    reference, reference_series = _reference_string(spec.chemistry)
+    ratio = series_cells(spec.chemistry, spec.nominal_voltage_v) / reference_series
     string = dataclasses.replace(
         reference,
         e0_v=reference.e0_v * ratio,

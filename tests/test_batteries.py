@@ -59,3 +59,17 @@ def test_a_pack_of_library_cells():
     assert sorted(batteries.cell_library()) == ["inr18650-35e", "inr18650-mj1", "ncr18650b", "p42a", "vtc6"]
     with pytest.raises(ValidationError, match="unknown cell"):
         batteries.CellPack(cell="aa-alkaline", series=1)
+
+
+def test_a_generic_lifepo4_pack_has_the_flat_plateau():
+    # 4S LiFePO₄, 320 Wh at 12.8 V: 25 Ah, 14.4 V charge limit, ~3.3 V per cell at half charge
+    pack = batteries.generic_pack(batteries.GenericPack(chemistry="lifepo4", energy_wh=320.0, nominal_voltage_v=12.8))
+    np.testing.assert_allclose([pack.capacity_ah, pack.v_max_v], [25.0, 14.4], rtol=1e-12)
+
+    def cell_v(soc: float) -> float:
+        it = (1.0 - soc) * pack.capacity_ah
+        args = (pack.e0_v, pack.k_v_per_ah, pack.capacity_ah, pack.a_v, pack.b_per_ah, pack.r_ohm)
+        return terminal_voltage_v(it, 5.0, 5.0, *args) / 4
+
+    assert 3.2 < cell_v(0.5) < 3.35
+    assert cell_v(0.8) - cell_v(0.3) < 0.15  # flat between 80 % and 30 %
