@@ -118,14 +118,21 @@ def parse_record_text(text: str, filename: str = "") -> PerformanceRecord:
     return PerformanceRecord.model_validate(data)
 
 
-def power_curve(aircraft: str | PerformanceRecord, airspeeds_ms: list[float], altitude_msl_m: float = 206.0) -> dict:
+#: Where a record's power-required curve is computed: the default site, 100 m above it [deg, m].
+CURVE_LATITUDE_DEG = 52.2297
+CURVE_ALTITUDE_MSL_M = 206.0
+
+
+def power_curve(
+    aircraft: str | PerformanceRecord, airspeeds_ms: list[float], altitude_msl_m: float = CURVE_ALTITUDE_MSL_M
+) -> dict:
     """Level-flight electric power and (C_L, C_D) against airspeed at ``altitude_msl_m`` (the record's page).
 
     A performance record's power law (docs/model.md §1.1); a 6-DoF record's trims (§1). Airspeeds
     a 6-DoF trim cannot reach are left out.
     """
     model = flight_model(aircraft)
-    latitude_deg = 52.2297
+    latitude_deg = CURVE_LATITUDE_DEG
     rho = float(density_kgm3(altitude_msl_m))
     g = float(gravity_ms2(math.radians(latitude_deg), altitude_msl_m))
     speeds, power, cl, cd = [], [], [], []
