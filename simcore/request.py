@@ -204,6 +204,22 @@ class Design(_Block):
         return value
 
 
+def _performance_cruise_ms(aircraft: object) -> float | None:
+    """The cruise airspeed of ``design.aircraft`` when it is a performance record (raw or validated), else None."""
+    from simcore.records import performance_record, stored_record
+
+    if not _is_performance(aircraft):
+        return None
+    if isinstance(aircraft, dict):
+        cruise = aircraft.get("cruise_airspeed_ms")
+        return float(cruise) if isinstance(cruise, (int, float)) else None
+    if isinstance(aircraft, str) and aircraft not in available("aircraft"):
+        record = stored_record(aircraft)
+    else:
+        record = performance_record(aircraft)  # type: ignore[arg-type]
+    return None if record is None else record.cruise_airspeed_ms
+
+
 def _is_performance(aircraft: object) -> bool:
     """Whether ``design.aircraft`` (raw or validated) names or holds a performance record."""
     from simcore.records import PERFORMANCE, record_kind, stored_record
@@ -248,9 +264,16 @@ class Mission(_Block):
     lawnmower: Lawnmower = Lawnmower()
     variable_altitude: VariableAltitude = VariableAltitude()
     loiter: Loiter = Loiter()
-    fidelity: Literal["six_dof", "quasi_steady"] = "six_dof"
+    fidelity: Literal["six_dof", "quasi_steady"] = Field(
+        "six_dof", description="default six_dof; quasi_steady for a performance aircraft record"
+    )
     altitude_agl_m: float = Field(100.0, gt=0.0, le=3000.0)
-    airspeed_ms: float = Field(12.4, ge=8.0, le=25.0, description="true airspeed held by the autopilot")
+    airspeed_ms: float = Field(
+        12.4,
+        ge=8.0,
+        le=25.0,
+        description="true airspeed held by the autopilot; default 12.4, a performance record's cruise airspeed",
+    )
     initial_soc: float = Field(0.70, gt=0.0, le=1.0)
     min_soc: float = Field(0.15, ge=0.0, lt=1.0)
     max_duration_h: float = Field(24.0, gt=0.0, le=72.0, description="longer flights are reported censored")
@@ -292,6 +315,18 @@ class MissionRequest(_Block):
     mission: Mission = Mission()
     uncertainty: Uncertainty = Uncertainty()
     monte_carlo: MonteCarlo = MonteCarlo()
+
+    @model_validator(mode="before")
+    @classmethod
+    def _record_mission(cls, data: object) -> object:
+        # A performance record flies quasi-steady at its cruise airspeed unless the mission says otherwise.
+        if not isinstance(data, dict) or not isinstance(data.get("design"), dict):
+            return data
+        mission = data.get("mission", {})
+        cruise = _performance_cruise_ms(data["design"].get("aircraft", "cularis"))
+        if cruise is None or not isinstance(mission, dict):
+            return data
+        return {**data, "mission": {"fidelity": "quasi_steady", "airspeed_ms": cruise, **mission}}
 
     @property
     def start_hours(self) -> float:

@@ -177,3 +177,12 @@ def test_atlantiksolar_survives_a_clear_midsummer_night():
     assert 3.0 <= dawn_lst_h <= 7.5
     # full before mid-afternoon (the flight's: 14:08)
     assert result.events.first_full_charge_t_min.median < 4 * 60
+
+
+def test_a_performance_record_flies_quasi_steady_at_its_cruise_airspeed_by_default():
+    request = MissionRequest.model_validate({"design": {"aircraft": "atlantiksolar"}})
+    assert request.mission.fidelity == "quasi_steady" and request.mission.airspeed_ms == 9.7
+    assert MissionRequest.model_validate_json(request.canonical_json()) == request
+    given = MissionRequest.model_validate({"design": {"aircraft": BASE}, "mission": {"airspeed_ms": 13.0}})
+    assert given.mission.airspeed_ms == 13.0 and given.mission.fidelity == "quasi_steady"
+    assert MissionRequest().mission.fidelity == "six_dof" and MissionRequest().mission.airspeed_ms == 12.4
