@@ -24,7 +24,8 @@ from pydantic import BaseModel, Field, ValidationError
 
 from app.dashboard.form import cloud_presets, location_presets, mission_form
 from simcore import MODEL_VERSION, records
-from simcore.request import MissionRequest
+from simcore.aircraft.performance import PerformanceRecord
+from simcore.request import SIX_DOF_DESIGN, MissionRequest
 from simcore.studies import groups
 from simcore.studies.request import StudyOptions
 
@@ -91,7 +92,27 @@ def new_mission_page(request: Request) -> HTMLResponse:
         ),
         location_presets=location_presets(),
         cloud_presets=cloud_presets(),
+        aircraft_designs=_aircraft_designs(request),
     )
+
+
+def _aircraft_designs(request: Request) -> dict[str, dict[str, Any]]:
+    """What choosing each aircraft sets in the form: a performance record's fidelity, airspeed and its own
+    PV and pack (null coverage and capacity); a 6-DoF record's default design."""
+    store = getattr(request.app.state, "aircraft", None)
+    designs: dict[str, dict[str, Any]] = {}
+    for name in _aircraft_names(request):
+        record = records.performance_record(name) if name in records.builtin_names() else None
+        if record is None and name not in records.builtin_names() and store is not None:
+            content = store.content(name)
+            record = None if content is None else PerformanceRecord.model_validate(content)
+        if record is None:
+            designs[name] = {"design.solar_coverage": SIX_DOF_DESIGN["solar_coverage"],
+                             "design.battery_capacity_ah": SIX_DOF_DESIGN["battery_capacity_ah"]}  # fmt: skip
+        else:
+            designs[name] = {"mission.fidelity": "quasi_steady", "mission.airspeed_ms": record.cruise_airspeed_ms,
+                             "design.solar_coverage": None, "design.battery_capacity_ah": None}  # fmt: skip
+    return designs
 
 
 def _aircraft_names(request: Request) -> list[str]:

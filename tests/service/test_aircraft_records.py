@@ -95,6 +95,16 @@ def test_sortie_aircraft_commands(tmp_path, monkeypatch, capsys) -> None:
     assert "mass_kg" in capsys.readouterr().err
 
 
+def test_the_new_mission_form_offers_every_aircraft(client: TestClient) -> None:
+    assert client.post("/api/v1/aircraft", json=RECORD).status_code == 201
+    page = client.get("/").text
+    assert '<option value="atlantiksolar"' in page and '<option value="hawk-2"' in page
+    designs = json.loads(page.split('id="aircraft-designs">', 1)[1].split("</script>", 1)[0])
+    assert designs["hawk-2"] == {"mission.fidelity": "quasi_steady", "mission.airspeed_ms": 12.0,
+                                 "design.solar_coverage": None, "design.battery_capacity_ah": None}  # fmt: skip
+    assert designs["cularis"]["design.solar_coverage"] == 0.3
+
+
 def test_the_aircraft_pages(client: TestClient) -> None:
     page = client.get("/aircraft")
     assert page.status_code == 200 and 'href="/aircraft"' in page.text and "aircraft.js" in page.text

@@ -138,6 +138,16 @@ function syncDependents() {
       : "";
 }
 
+// Choosing an aircraft sets what goes with it: a performance record flies quasi-steady at its
+// cruise airspeed with its own PV and pack (empty coverage and capacity: the record's).
+const aircraftDesigns = JSON.parse(document.getElementById("aircraft-designs").textContent);
+byPath.get("design.aircraft")?.addEventListener("change", (event) => {
+  for (const [path, value] of Object.entries(aircraftDesigns[event.target.value] || {})) {
+    const input = byPath.get(path);
+    if (input) fillInput(input, value);
+  }
+});
+
 clearSky.addEventListener("change", syncDependents);
 cloudPreset.addEventListener("change", syncDependents);
 form.addEventListener("reset", () => {
