@@ -17,11 +17,12 @@ from fastapi.responses import JSONResponse
 from sqlalchemy.exc import SQLAlchemyError
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from app.api.routes import climates, dashboard, health, missions, sites, studies
+from app.aircraft_store import AircraftStore
+from app.api.routes import aircraft, climates, dashboard, health, missions, sites, studies
 from app.db import create_db_engine, is_unavailable, upgrade
 from app.queue import JobQueue
 from app.settings import Settings, load_settings
-from simcore import __version__
+from simcore import __version__, records
 
 log = logging.getLogger(__name__)
 
@@ -189,6 +190,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.queue = JobQueue(engine, settings)
     app.add_exception_handler(RequestValidationError, _invalid_request)
+    app.state.aircraft = AircraftStore(engine)
+    records.set_stored_lookup(app.state.aircraft.content)
     app.add_exception_handler(Exception, _internal_error)
     app.add_exception_handler(SQLAlchemyError, _database_error)
     app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
@@ -202,6 +205,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     # Added last, so outermost: the headers reach the 413 and the CORS answers too.
     app.add_middleware(SecurityHeaders)
     app.include_router(missions.router)
+    app.include_router(aircraft.router)
     app.include_router(studies.router)
     app.include_router(climates.router)
     app.include_router(sites.router)

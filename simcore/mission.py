@@ -15,12 +15,15 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from simcore import clearsky, patterns, site, temperature
-from simcore.aircraft.model import Aircraft, load_aircraft
+from simcore import clearsky, patterns, records, site, temperature
+from simcore.aircraft.model import Aircraft
+from simcore.aircraft.performance import PerformanceAircraft
+from simcore.batteries import pack_params
 from simcore.battery import BatteryParams, load_battery
 from simcore.climate import Climate, load_climate, mid_month_interp
 from simcore.climates import FALLBACK_TEMPERATURE_WARNING, ClimateRecord, builtin_names, fallback_climate
@@ -30,7 +33,7 @@ from simcore.data import load_record
 from simcore.profile import FlightProfile, ProfileInputs
 from simcore.profile_cache import build_profile
 from simcore.pv import PVParams, load_pv
-from simcore.request import Clouds, Design, Location, Mission, MissionRequest, hhmm_to_hours
+from simcore.request import SIX_DOF_DESIGN, Clouds, Design, Location, Mission, MissionRequest, hhmm_to_hours
 from simcore.trajectory import Trajectory, TrajectoryError, check_flyable
 
 #: ASHRAE edition of τ values given in a request without a record's table to take it from.
@@ -88,7 +91,7 @@ class MissionSetup:
     irradiance: IrradianceModel
     clouds: CloudParams | None  # None: clear sky
     temperature_overrides: tuple[float | None, float | None, float | None, float | None]
-    aircraft: Aircraft
+    aircraft: Aircraft | PerformanceAircraft
     pv: PVParams  # eta_ref = η_c,ref from the request or the calibration (cell_efficiency_ref)
     pv_area_m2: float
     battery: BatteryParams  # scaled to the design capacity
@@ -177,7 +180,9 @@ def cloud_params(clouds: Clouds) -> CloudParams:
     )
 
 
-def trajectory_for(mission: Mission, bank_rad: float, roll_rate_rad_s: float) -> Trajectory:
+def trajectory_for(
+    mission: Mission, bank_rad: float, roll_rate_rad_s: float, min_loiter_leg_m: float = 0.0
+) -> Trajectory:
     """The trajectory of a request's mission block, checked to be flyable. docs/model.md §3.
 
     Parameters
@@ -186,6 +191,8 @@ def trajectory_for(mission: Mission, bank_rad: float, roll_rate_rad_s: float) ->
         The request's ``mission`` block: the pattern and its dimensions, the altitude above ground.
     bank_rad, roll_rate_rad_s : float
         The aircraft's turn bank [rad] and roll rate [rad s-1], which set the room each turn needs.
+    min_loiter_leg_m : float
+        Shortest leg of a loiter polygon the flight can follow (:func:`loiter_trajectory`) [m].
 
     Raises
     ------
@@ -203,10 +210,50 @@ def trajectory_for(mission: Mission, bank_rad: float, roll_rate_rad_s: float) ->
         traj = patterns.variable_altitude_diamond(
             mission.diamond.entry_leg_m, mission.diamond.leg_m, va.transition_m, va.climb_m, va.buffer_m, agl
         )
+    elif mission.trajectory == "loiter":
+        return loiter_trajectory(mission, bank_rad, roll_rate_rad_s, min_loiter_leg_m)
     else:
         traj = patterns.from_waypoints(mission.waypoints_ne_m, mission.entry_waypoints_ne_m, agl)
     check_flyable(traj, mission.airspeed_ms, bank_rad, roll_rate_rad_s)
     return traj
+
+
+#: Sides of the loiter polygon, most first: the finest polygon whose legs hold their turns is flown.
+LOITER_SIDES = (24, 18, 16, 12, 10, 8, 6, 5, 4, 3)
+#: Shortest loiter leg the 6-DoF autopilot follows, in acceptance radii: a shorter leg is within
+#: R_t of its end soon after its start, and the pure pursuit skips it (docs/model.md §2).
+SIX_DOF_LOITER_LEG_PER_ACCEPTANCE = 2.4
+
+
+def loiter_trajectory(mission: Mission, bank_rad: float, roll_rate_rad_s: float, min_leg_m: float = 0.0) -> Trajectory:
+    """The loiter circle as the finest flyable regular polygon of :data:`LOITER_SIDES` (docs/model.md §3).
+
+    The quasi-steady flight turns at each corner, so the legs need only hold their turns; the
+    6-DoF autopilot needs legs of at least ``min_leg_m`` as well, and its pursuit rounds the
+    polygon's corners toward the circle (a pentagon for the default 60 m).
+
+    Raises
+    ------
+    TrajectoryError
+        Naming ``mission.loiter.radius_m`` when even a square is too tight for the aircraft's turns.
+    """
+    error: TrajectoryError | None = None
+    radius = mission.loiter.radius_m
+    for sides in LOITER_SIDES:
+        if 2.0 * radius * math.tan(math.pi / sides) < min_leg_m:
+            continue
+        traj = patterns.loiter(radius, sides, mission.altitude_agl_m)
+        try:
+            check_flyable(traj, mission.airspeed_ms, bank_rad, roll_rate_rad_s)
+        except TrajectoryError as err:
+            error = err
+            continue
+        return traj
+    raise TrajectoryError(
+        "mission.loiter.radius_m",
+        f"a loiter of {radius:g} m radius is too tight for this aircraft at {mission.airspeed_ms:g} m/s"
+        + (f" ({error.message})" if error else f" (its autopilot needs legs of at least {min_leg_m:.0f} m)"),
+    )
 
 
 def profile_inputs(request: MissionRequest) -> ProfileInputs:
@@ -221,11 +268,13 @@ def profile_inputs(request: MissionRequest) -> ProfileInputs:
     TrajectoryError
         If the trajectory cannot be flown (see :func:`trajectory_for`).
     """
-    aircraft = load_aircraft(request.design.aircraft)
+    aircraft = records.flight_model(request.design.aircraft)
     mission = request.mission
     return ProfileInputs(
         aircraft=aircraft,
-        trajectory=trajectory_for(mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s),
+        trajectory=trajectory_for(
+            mission, aircraft.turn.bank_rad, aircraft.turn.roll_rate_rad_s, _min_loiter_leg_m(aircraft, mission)
+        ),
         airspeed_ms=mission.airspeed_ms,
         altitude_msl_m=site_elevation_m(request.location) + mission.altitude_agl_m,
         latitude_deg=request.location.latitude_deg,
@@ -279,9 +328,18 @@ def check_request(request: MissionRequest) -> None:
             ("irradiance", "model"),
             "ashrae needs τ: give irradiance.tau_b and tau_d, a climate record with an ASHRAE τ table, or use ineichen",
         )
-    turn = load_aircraft(request.design.aircraft).turn
+    if request.mission.fidelity == "six_dof" and records.record_kind(request.design.aircraft) == records.PERFORMANCE:
+        raise RequestError(
+            ("mission", "fidelity"),
+            "a performance aircraft record has no 6-DoF model (derivatives, inertia, autopilot): "
+            "use fidelity 'quasi_steady'",
+        )
+    aircraft = records.flight_model(request.design.aircraft)
+    turn = aircraft.turn
     try:
-        trajectory_for(request.mission, turn.bank_rad, turn.roll_rate_rad_s)
+        trajectory_for(
+            request.mission, turn.bank_rad, turn.roll_rate_rad_s, _min_loiter_leg_m(aircraft, request.mission)
+        )
     except TrajectoryError as err:
         raise RequestError(tuple(err.field.split(".")), err.message) from err
 
@@ -324,6 +382,13 @@ def clear_sky_model(request: MissionRequest, climate: Climate) -> str:
     if irr.model is not None:
         return irr.model
     return "ashrae" if irr.tau_b is not None or climate.tau_b is not None else "ineichen"
+
+
+def _min_loiter_leg_m(aircraft: Aircraft | PerformanceAircraft, mission: Mission) -> float:
+    """The shortest loiter leg the flight of ``mission.fidelity`` follows [m] (:func:`loiter_trajectory`)."""
+    if mission.fidelity != "six_dof" or isinstance(aircraft, PerformanceAircraft):
+        return 0.0
+    return SIX_DOF_LOITER_LEG_PER_ACCEPTANCE * aircraft.autopilot.pursuit.acceptance_radius_m
 
 
 def _irradiance(request: MissionRequest, climate: Climate) -> IrradianceModel:
@@ -375,12 +440,8 @@ def prepare(request: MissionRequest) -> MissionSetup:
     climate = site_climate(loc)
     start = request.start_clock()
     design = request.design
-    aircraft = load_aircraft(design.aircraft)
-    calibration = read_calibration(design.aircraft)
-
-    pv_record = load_pv()
-    pv = dataclasses.replace(pv_record, eta_ref=cell_efficiency_ref(design, calibration, pv_record))
-    battery = load_battery().for_capacity(design.battery_capacity_ah)
+    aircraft = records.flight_model(design.aircraft)
+    pv, pv_area_m2, battery, subsystem_power_w = _energy_system(design, aircraft)
     temp = request.temperature
     to_h = _optional_hours
     mission = request.mission
@@ -399,11 +460,9 @@ def prepare(request: MissionRequest) -> MissionSetup:
         temperature_overrides=(temp.t_min_c, temp.t_max_c, to_h(temp.t_min_time_lst), to_h(temp.t_max_time_lst)),
         aircraft=aircraft,
         pv=pv,
-        pv_area_m2=design.solar_coverage * aircraft.geometry.wing_area_m2,
+        pv_area_m2=pv_area_m2,
         battery=battery,
-        subsystem_power_w=(
-            calibration.subsystem_power_w if design.subsystem_power_w is None else design.subsystem_power_w
-        ),
+        subsystem_power_w=subsystem_power_w,
         initial_soc=mission.initial_soc,
         min_soc=mission.min_soc,
         max_duration_s=mission.max_duration_h * 3600.0,
@@ -413,6 +472,44 @@ def prepare(request: MissionRequest) -> MissionSetup:
         profile=flight_profile(request),
         notes=_notes(request),
     )
+
+
+def _energy_system(
+    design: Design, aircraft: Aircraft | PerformanceAircraft
+) -> tuple[PVParams, float, BatteryParams, float]:
+    """PV parameters, PV area [m2], pack and P_sub [W] of a design (docs/model.md §5, §9).
+
+    A 6-DoF record takes the PV record, the study's pack and the calibration of its data file; a
+    performance record brings its own PV, pack and avionics draw. Explicit design values override.
+    """
+    if isinstance(aircraft, PerformanceAircraft):
+        record = aircraft.record
+        pv_spec = record.pv
+        loss = pv_spec.mppt_loss
+        pv = PVParams(
+            eta_ref=pv_spec.module_efficiency if design.pv_efficiency_ref is None else design.pv_efficiency_ref,
+            beta_ref_per_k=pv_spec.temperature_coefficient_per_k,
+            t_ref_c=25.0,
+            eta_camber=pv_spec.camber_factor,
+            mppt_a_w=0.0 if loss is None else loss.a_w,
+            mppt_b=1.0 - pv_spec.mppt_efficiency if loss is None else loss.b,
+            mppt_c_per_w=0.0 if loss is None else loss.c_per_w,
+        )
+        wing_area_m2 = aircraft.wing_area_m2
+        area = pv_spec.area_m2 if design.solar_coverage is None else design.solar_coverage * wing_area_m2
+        pack = pack_params(record.battery)
+        sub_w = record.avionics_power_w
+    else:
+        calibration = read_calibration(aircraft.name)
+        pv_record = load_pv()
+        pv = dataclasses.replace(pv_record, eta_ref=cell_efficiency_ref(design, calibration, pv_record))
+        coverage = SIX_DOF_DESIGN["solar_coverage"] if design.solar_coverage is None else design.solar_coverage
+        area = coverage * aircraft.geometry.wing_area_m2
+        pack = load_battery().for_capacity(SIX_DOF_DESIGN["battery_capacity_ah"])
+        sub_w = calibration.subsystem_power_w
+    if design.battery_capacity_ah is not None:
+        pack = pack.for_capacity(design.battery_capacity_ah)
+    return pv, area, pack, sub_w if design.subsystem_power_w is None else design.subsystem_power_w
 
 
 def _optional_hours(value: str | None) -> float | None:

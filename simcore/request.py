@@ -28,6 +28,7 @@ from pydantic import (
 from pydantic_core import PydanticCustomError
 
 from simcore import clock
+from simcore.aircraft.performance import PerformanceRecord
 from simcore.climates import CLIMATE_NAME, ClimateRecord
 from simcore.clock import hours_to_hhmm as hours_to_hhmm  # re-exported: the request's HH:MM helpers
 from simcore.data import available
@@ -258,10 +259,26 @@ class Temperature(_Block):
         return self
 
 
+#: The design of a 6-DoF record, which carries no PV or battery of its own: what null means for it.
+SIX_DOF_DESIGN = {"solar_coverage": 0.3, "battery_capacity_ah": 3.195}
+
+
 class Design(_Block):
-    aircraft: str = Field("cularis", description="built-in aircraft record")
-    solar_coverage: float = Field(0.3, ge=0.0, le=1.0, description="α_S, PV area / wing area")
-    battery_capacity_ah: float = Field(3.195, gt=0.0, le=100.0)
+    aircraft: str | PerformanceRecord = Field(
+        "cularis", description="a built-in aircraft record by name, or an inline performance record"
+    )
+    solar_coverage: float | None = Field(
+        0.3,
+        ge=0.0,
+        le=1.0,
+        description="α_S, PV area / wing area; null = the record's PV (default 0.3 for a 6-DoF record, else null)",
+    )
+    battery_capacity_ah: float | None = Field(
+        3.195,
+        gt=0.0,
+        le=10_000.0,
+        description="the record's pack scaled to this capacity; null = the record's (default 3.195 Ah, 6-DoF)",
+    )
     pv_efficiency_ref: float | None = Field(
         None,
         gt=0.0,
@@ -275,13 +292,53 @@ class Design(_Block):
     )
     subsystem_power_w: float | None = Field(None, ge=0.0, le=1000.0, description="P_sub; null = calibrated value")
 
+    @model_validator(mode="before")
+    @classmethod
+    def _record_design(cls, data: object) -> object:
+        # A performance record has its own PV and pack: unless given, the design takes them.
+        if isinstance(data, dict) and _is_performance(data.get("aircraft", "cularis")):
+            data = {"solar_coverage": None, "battery_capacity_ah": None, **data}
+        return data
+
     @field_validator("aircraft")
     @classmethod
-    def _known_aircraft(cls, value: str) -> str:
-        known = available("aircraft")
-        if value not in known:
-            raise _field_error(f"unknown aircraft {value!r}; allowed: {', '.join(known)}")
+    def _known_aircraft(cls, value: str | PerformanceRecord) -> str | PerformanceRecord:
+        from simcore.records import stored_record
+
+        if isinstance(value, str) and value not in available("aircraft"):
+            stored = stored_record(value)
+            if stored is None:
+                known = ", ".join(available("aircraft"))
+                raise _field_error(f"unknown aircraft {value!r}; built in: {known}, or a stored record's name")
+            return stored  # the content, not the name: the request hash covers it
         return value
+
+
+def _performance_cruise_ms(aircraft: object) -> float | None:
+    """The cruise airspeed of ``design.aircraft`` when it is a performance record (raw or validated), else None."""
+    from simcore.records import performance_record, stored_record
+
+    if not _is_performance(aircraft):
+        return None
+    if isinstance(aircraft, dict):
+        cruise = aircraft.get("cruise_airspeed_ms")
+        return float(cruise) if isinstance(cruise, (int, float)) else None
+    if isinstance(aircraft, str) and aircraft not in available("aircraft"):
+        record = stored_record(aircraft)
+    else:
+        record = performance_record(aircraft)  # type: ignore[arg-type]
+    return None if record is None else record.cruise_airspeed_ms
+
+
+def _is_performance(aircraft: object) -> bool:
+    """Whether ``design.aircraft`` (raw or validated) names or holds a performance record."""
+    from simcore.records import PERFORMANCE, record_kind, stored_record
+
+    if isinstance(aircraft, dict):
+        return aircraft.get("kind") == PERFORMANCE
+    if isinstance(aircraft, str) and aircraft not in available("aircraft"):
+        return stored_record(aircraft) is not None
+    return isinstance(aircraft, (str, PerformanceRecord)) and record_kind(aircraft) == PERFORMANCE
 
 
 class Diamond(_Block):
@@ -301,8 +358,12 @@ class VariableAltitude(_Block):
     buffer_m: float = Field(50.0, ge=0.0, le=5000.0, description="level buffers after and before the turns")
 
 
+class Loiter(_Block):
+    radius_m: float = Field(60.0, ge=10.0, le=5000.0, description="radius of the loiter circle")
+
+
 class Mission(_Block):
-    trajectory: Literal["diamond", "lawnmower", "variable_altitude_diamond", "waypoints"] = "diamond"
+    trajectory: Literal["diamond", "lawnmower", "variable_altitude_diamond", "waypoints", "loiter"] = "diamond"
     waypoints_ne_m: list[tuple[float, float]] | None = Field(
         None, max_length=1000, description="closed loop of (north, east) points [m] for trajectory=waypoints"
     )
@@ -312,9 +373,17 @@ class Mission(_Block):
     diamond: Diamond = Diamond()
     lawnmower: Lawnmower = Lawnmower()
     variable_altitude: VariableAltitude = VariableAltitude()
-    fidelity: Literal["six_dof", "quasi_steady"] = "six_dof"
+    loiter: Loiter = Loiter()
+    fidelity: Literal["six_dof", "quasi_steady"] = Field(
+        "six_dof", description="default six_dof; quasi_steady for a performance aircraft record"
+    )
     altitude_agl_m: float = Field(100.0, gt=0.0, le=3000.0)
-    airspeed_ms: float = Field(12.4, ge=8.0, le=25.0, description="true airspeed held by the autopilot")
+    airspeed_ms: float = Field(
+        12.4,
+        ge=8.0,
+        le=25.0,
+        description="true airspeed held by the autopilot; default 12.4, a performance record's cruise airspeed",
+    )
     initial_soc: float = Field(0.70, gt=0.0, le=1.0)
     min_soc: float = Field(0.15, ge=0.0, lt=1.0)
     max_duration_h: float = Field(24.0, gt=0.0, le=72.0, description="longer flights are reported censored")
@@ -434,6 +503,18 @@ class MissionRequest(_Block):
         return clock.start_from_lst(
             self.date, hhmm_to_hours(self.start_time_lst), loc.timezone, loc.standard_meridian_deg, loc.longitude_deg
         )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _record_mission(cls, data: object) -> object:
+        # A performance record flies quasi-steady at its cruise airspeed unless the mission says otherwise.
+        if not isinstance(data, dict) or not isinstance(data.get("design"), dict):
+            return data
+        mission = data.get("mission", {})
+        cruise = _performance_cruise_ms(data["design"].get("aircraft", "cularis"))
+        if cruise is None or not isinstance(mission, dict):
+            return data
+        return {**data, "mission": {"fidelity": "quasi_steady", "airspeed_ms": cruise, **mission}}
 
     def canonical_json(self) -> str:
         """The request with every default filled in, as sorted compact JSON (label excluded)."""

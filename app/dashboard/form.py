@@ -9,11 +9,13 @@ appears in the form without touching the dashboard.
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
 from pydantic import TypeAdapter
 
+from simcore import records
 from simcore.climates import builtin_names
 from simcore.clock import zone_names
 from simcore.data import available, load_record
@@ -288,7 +290,7 @@ SECTIONS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ),
     ("Date and time", ("date", "start_time_local", "required_duration_min", "required_probability")),
     ("Cloud forecast", ("clouds.enabled", "clouds.preset", "clouds.mean_cloudy_h", "clouds.mean_clear_h")),
-    ("Design", ("design.solar_coverage", "design.battery_capacity_ah")),
+    ("Design", ("design.aircraft", "design.solar_coverage", "design.battery_capacity_ah")),
     ("Monte Carlo", ("monte_carlo.runs", "monte_carlo.seed")),
 )
 
@@ -327,17 +329,25 @@ def _climate_field(f: FormField, stored: list[str]) -> FormField:
 
 
 def mission_form(
-    request: MissionRequest | None = None, max_runs: int | None = None, stored_climates: list[str] | None = None
+    request: MissionRequest | None = None,
+    max_runs: int | None = None,
+    stored_climates: list[str] | None = None,
+    aircraft_names: Sequence[str] = (),
 ) -> MissionForm:
     """The form of the new-mission page, valued from ``request`` (default: :func:`form_default_request`).
 
     ``max_runs`` is the server's own cap on ``monte_carlo.runs`` when it is below the schema's;
-    ``stored_climates`` are the names of the stored climate records offered beside the built-in ones.
+    ``stored_climates`` are the names of the stored climate records offered beside the built-in ones;
+    ``aircraft_names`` are the aircraft records to choose from (the built-in ones when empty).
     """
     everything = request_fields(request or form_default_request())
     by_name = {f.name: f for f in everything.walk()}
     by_name["location.climate"] = _climate_field(by_name["location.climate"], stored_climates or [])
     by_name["location.timezone"] = replace(by_name["location.timezone"], suggestions=zone_names())
+    aircraft = by_name["design.aircraft"]
+    if isinstance(aircraft.value, str):
+        names = tuple(dict.fromkeys([*(aircraft_names or records.builtin_names()), aircraft.value]))
+        by_name[aircraft.name] = replace(aircraft, kind="choice", choices=names)
     runs = by_name["monte_carlo.runs"]
     if max_runs is not None and (runs.maximum is None or max_runs < runs.maximum):
         by_name[runs.name] = replace(runs, maximum=max_runs)

@@ -10,6 +10,7 @@ browser may cache them for good.
 from __future__ import annotations
 
 import hashlib
+import json
 import re
 from functools import cache
 from importlib.resources import files
@@ -17,14 +18,17 @@ from pathlib import Path
 from typing import Any
 
 from fastapi import APIRouter, HTTPException, Query, Request, status
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.templating import Jinja2Templates
+from pydantic import BaseModel, Field, ValidationError
 
 from app.climates import ClimateStore
 from app.dashboard.form import cloud_presets, location_presets, mission_form
-from simcore import MODEL_VERSION
+from simcore import MODEL_VERSION, records
+from simcore.aircraft.performance import PerformanceRecord
 from simcore.jobs import registry
-from simcore.request import MissionRequest
+from simcore.request import SIX_DOF_DESIGN, MissionRequest
 from simcore.studies import groups
 from simcore.studies.request import StudyOptions
 
@@ -34,6 +38,8 @@ STATIC_DIR = PACKAGE_DIR / "static"
 
 #: Mission ids are opaque to the dashboard, but never need more than these characters.
 _MISSION_ID = re.compile(r"[A-Za-z0-9_-]{1,64}")
+#: Aircraft record names (simcore.aircraft.performance.PerformanceRecord.name, and the built-in files).
+_RECORD_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 
 _CONTENT_TYPES = {
     ".js": "text/javascript; charset=utf-8",
@@ -88,11 +94,40 @@ def new_mission_page(request: Request) -> HTMLResponse:
         "new.html",
         "new",
         form=mission_form(
-            max_runs=settings.max_runs_per_request if settings is not None else None, stored_climates=stored
+            max_runs=settings.max_runs_per_request if settings is not None else None,
+            stored_climates=stored,
+            aircraft_names=_aircraft_names(request),
         ),
         location_presets=location_presets(),
         cloud_presets=cloud_presets(),
+        aircraft_designs=_aircraft_designs(request),
     )
+
+
+def _aircraft_designs(request: Request) -> dict[str, dict[str, Any]]:
+    """What choosing each aircraft sets in the form: a performance record's fidelity, airspeed and its own
+    PV and pack (null coverage and capacity); a 6-DoF record's default design."""
+    store = getattr(request.app.state, "aircraft", None)
+    designs: dict[str, dict[str, Any]] = {}
+    for name in _aircraft_names(request):
+        record = records.performance_record(name) if name in records.builtin_names() else None
+        if record is None and name not in records.builtin_names() and store is not None:
+            content = store.content(name)
+            record = None if content is None else PerformanceRecord.model_validate(content)
+        if record is None:
+            designs[name] = {"design.solar_coverage": SIX_DOF_DESIGN["solar_coverage"],
+                             "design.battery_capacity_ah": SIX_DOF_DESIGN["battery_capacity_ah"]}  # fmt: skip
+        else:
+            designs[name] = {"mission.fidelity": "quasi_steady", "mission.airspeed_ms": record.cruise_airspeed_ms,
+                             "design.solar_coverage": None, "design.battery_capacity_ah": None}  # fmt: skip
+    return designs
+
+
+def _aircraft_names(request: Request) -> list[str]:
+    """Built-in and stored record names, for the new-mission form's aircraft choice."""
+    store = getattr(request.app.state, "aircraft", None)
+    stored = [] if store is None else [e["name"] for e in store.listing()]
+    return [*records.builtin_names(), *stored]
 
 
 @router.get("/missions", response_class=HTMLResponse)
@@ -158,6 +193,36 @@ def swagger_ui_page(request: Request) -> HTMLResponse:
 def redoc_page(request: Request) -> HTMLResponse:
     """ReDoc on the OpenAPI document: the API reference to read."""
     return templates.TemplateResponse(request, "redoc.html", {"openapi_url": request.app.openapi_url})
+
+
+@router.get("/aircraft", response_class=HTMLResponse)
+def aircraft_page(request: Request) -> HTMLResponse:
+    """The aircraft records, and a form to add a performance record."""
+    example = json.dumps(records.builtin_form("atlantiksolar") | {"name": "my-aircraft"}, indent=2)
+    return _page(request, "aircraft.html", "aircraft", example=example)
+
+
+@router.get("/aircraft/{name}", response_class=HTMLResponse)
+def aircraft_record_page(request: Request, name: str) -> HTMLResponse:
+    """One record: its power-required curve, its polar and its content."""
+    if not _RECORD_NAME.fullmatch(name):
+        raise HTTPException(status.HTTP_404_NOT_FOUND, "no such aircraft record")
+    return _page(request, "aircraft_record.html", "aircraft", name=name)
+
+
+class RecordText(BaseModel):
+    text: str = Field(max_length=200_000)
+
+
+@router.post("/aircraft/parse")
+def parse_aircraft_record(body: RecordText) -> dict[str, Any]:
+    """A pasted JSON or TOML record, checked: its content, or a 422 naming each bad field."""
+    try:
+        return records.parse_record_text(body.text).model_dump(mode="json")
+    except ValidationError as err:
+        raise RequestValidationError(err.errors(include_url=False, include_context=False)) from err
+    except ValueError as err:
+        raise RequestValidationError([{"loc": ["record"], "msg": str(err), "type": "value_error"}]) from err
 
 
 @router.get("/static/{name}")

@@ -16,7 +16,7 @@ from typing import Any
 from simcore.adaptive import runs_needed, unit_record
 from simcore.jobs import JobKind, MergeContext, Merged, Progress, ShouldStop, Unit, UnitLimits, UnitOutput
 from simcore.mission import check_request
-from simcore.montecarlo import RunSamples, first_runs, simulate_runs, summarize
+from simcore.montecarlo import RunSamples, concatenate, first_runs, simulate_runs, summarize
 from simcore.request import MissionRequest
 
 
@@ -71,13 +71,14 @@ class MissionKind(JobKind[MissionRequest]):
 
     def merge(self, request: MissionRequest, outputs: Sequence[UnitOutput], context: MergeContext) -> Merged:
         timings = {"simulate": context.compute_s, "elapsed": context.elapsed_s}
-        runs = request.monte_carlo.runs
         if self.stops_early(request):
             needed = runs_needed(request, [[output.result for output in outputs]])
             if needed is None:
                 raise ValueError("the finished shards do not settle the batch")
-            runs = needed
-        result = summarize(request, first_runs(samples_of(outputs), runs), timings_s=timings)
+            samples = first_runs(samples_of(outputs), needed)
+        else:
+            samples = concatenate(samples_of(outputs))
+        result = summarize(request, samples, timings_s=timings)
         summary: dict[str, Any] = {"success": result.success.model_dump(mode="json")}
         if result.decision is not None:
             summary.update(decision=result.decision, decision_reason=result.decision_reason)

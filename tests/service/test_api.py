@@ -225,6 +225,9 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         "/api/v1/climates",
         "/api/v1/climates/{name}",
         "/api/v1/site-clock",
+        "/api/v1/aircraft",
+        "/api/v1/aircraft/{name}",
+        "/api/v1/aircraft/{name}/power-curve",
         "/healthz",
         "/readyz",
     }
@@ -243,6 +246,7 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         ("get", "/api/v1/climates/{name}", "200"): "ClimateRecord",
         ("post", "/api/v1/climates", "201"): "ClimateRecord",
         ("get", "/api/v1/site-clock", "200"): "SiteClock",
+        ("post", "/api/v1/aircraft", "201"): "AircraftStored",
         ("get", "/readyz", "200"): "Readiness",
         ("get", "/healthz", "200"): "Health",
     }
