@@ -93,17 +93,52 @@ class CloudParams:
         return self.mean_clear_h / (self.mean_cloudy_h + self.mean_clear_h)
 
 
+@dataclass(frozen=True)
+class CloudSchedule:
+    """Per-step parameters of a time-varying cloud process (docs/model.md §4.2.1).
+
+    Entry k applies to grid sample k: the transition from sample k − 1 to k and the opacity of an
+    episode entered at k. Built from an hourly forecast by :func:`simcore.forecast.cloud_schedule`.
+
+    Attributes
+    ----------
+    p_from_cloudy, p_from_clear : numpy.ndarray, shape (n,)
+        P(cloudy → clear) and P(clear → cloudy) per step once t_min has passed [-].
+    clear_probability_initial : float
+        P(clear) at take-off [-].
+    p_opaque : numpy.ndarray, shape (n,)
+        p_op of an episode entered at each sample [-].
+    partial_min, partial_range : numpy.ndarray, shape (n,)
+        Partial opacity O = min + range ξ₂ of an episode entered at each sample [-].
+    """
+
+    p_from_cloudy: np.ndarray
+    p_from_clear: np.ndarray
+    clear_probability_initial: float
+    p_opaque: np.ndarray
+    partial_min: np.ndarray
+    partial_range: np.ndarray
+
+
 def cloud_grid_size(duration_s: float, params: CloudParams) -> int:
     """Number of grid samples covering [0, ``duration_s``] plus a margin of two samples."""
     intervals = math.ceil(duration_s / params.step_s - 1e-9)
     return max(intervals, 0) + 1 + GRID_MARGIN_SAMPLES
 
 
-def _clear_grid(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudParams) -> np.ndarray:
+def _clear_grid(
+    u_initial: ArrayLike, u_transition: ArrayLike, params: CloudParams, schedule: CloudSchedule | None = None
+) -> np.ndarray:
     """Clear-state flags, grid-major (n, runs), of :func:`cloud_states`."""
     u = np.asarray(u_transition, dtype=float)
     runs, n = u.shape
-    p_from_cloudy, p_from_clear = params.transition_probabilities
+    if schedule is None:
+        p_from_cloudy, p_from_clear = params.transition_probabilities
+        p_clear = params.clear_probability
+    else:
+        # Per-step probabilities broadcast along the grid axis: the same comparisons, one per step.
+        p_from_cloudy, p_from_clear = schedule.p_from_cloudy[:n], schedule.p_from_clear[:n]
+        p_clear = schedule.clear_probability_initial
     # Both comparisons over the whole array at once, then one contiguous row per step. The
     # per-step choice between them is the bitwise select leaves_cloudy ^ ((leaves_cloudy ^
     # leaves_clear) & clear), which avoids a temporary array per step.
@@ -112,7 +147,7 @@ def _clear_grid(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudPara
     # t_state ≥ t_min ⇔ at least this many steps since the state's first sample.
     dwell_steps = math.ceil(params.min_dwell_min / params.step_min - _DWELL_TOLERANCE)
     clear = np.empty((n, runs), dtype=bool)
-    clear[0] = np.broadcast_to(np.asarray(u_initial, dtype=float), (runs,)) < params.clear_probability
+    clear[0] = np.broadcast_to(np.asarray(u_initial, dtype=float), (runs,)) < p_clear
     steps_in_state = np.full(runs, dwell_steps, dtype=np.int32)
     switch = np.empty(runs, dtype=bool)
     stay = np.empty(runs, dtype=bool)
@@ -127,7 +162,9 @@ def _clear_grid(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudPara
     return clear
 
 
-def cloud_states(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudParams) -> np.ndarray:
+def cloud_states(
+    u_initial: ArrayLike, u_transition: ArrayLike, params: CloudParams, schedule: CloudSchedule | None = None
+) -> np.ndarray:
     """Semi-Markov clear/cloudy states on the grid, 0 cloudy and 1 clear.
 
     docs/model.md §4.2. The time in the current state t_state counts from the state's first sample
@@ -145,20 +182,32 @@ def cloud_states(u_initial: ArrayLike, u_transition: ArrayLike, params: CloudPar
         Uniforms on [0, 1); column k decides the step from sample k − 1 to k (a change when below
         p_i), column 0 is unused.
     params : CloudParams
+    schedule : CloudSchedule, optional
+        Per-step probabilities of a forecast (docs/model.md §4.2.1) in place of the stationary ones.
 
     Returns
     -------
     numpy.ndarray of int8, shape (runs, n)
     """
-    return np.ascontiguousarray(_clear_grid(u_initial, u_transition, params).T).astype(np.int8)
+    return np.ascontiguousarray(_clear_grid(u_initial, u_transition, params, schedule).T).astype(np.int8)
 
 
-def _opacity_grid(clear: np.ndarray, u_opaque: ArrayLike, u_level: ArrayLike, p_opaque: float) -> np.ndarray:
-    """Episode opacity, grid-major (n, runs), from grid-major clear flags."""
+def _opacity_grid(
+    clear: np.ndarray,
+    u_opaque: ArrayLike,
+    u_level: ArrayLike,
+    p_opaque: ArrayLike,
+    partial_min: ArrayLike = PARTIAL_OPACITY_MIN,
+    partial_range: ArrayLike = PARTIAL_OPACITY_RANGE,
+) -> np.ndarray:
+    """Episode opacity, grid-major (n, runs), from grid-major clear flags.
+
+    ``p_opaque``, ``partial_min`` and ``partial_range`` are scalars or per-sample arrays (n,).
+    """
     cloudy = ~clear
     entry = cloudy.copy()
     entry[1:] &= clear[:-1]
-    level = PARTIAL_OPACITY_MIN + PARTIAL_OPACITY_RANGE * np.asarray(u_level, dtype=float)
+    level = partial_min + partial_range * np.asarray(u_level, dtype=float)
     # A partial level stays below 1, so the maximum with the opaque flag (0 or 1) sets O = 1.
     np.maximum(level, np.asarray(u_opaque, dtype=float) < p_opaque, out=level)
     drawn = np.broadcast_to(level, clear.shape[::-1]).T * entry
@@ -262,17 +311,35 @@ def cloud_modifiers(smoothed: ArrayLike, k_dni_min: ArrayLike, k_dhi_max: ArrayL
 
 
 def cloud_profile(
-    u_initial: ArrayLike, u_transition: ArrayLike, u_opaque: ArrayLike, u_level: ArrayLike, params: CloudParams
+    u_initial: ArrayLike,
+    u_transition: ArrayLike,
+    u_opaque: ArrayLike,
+    u_level: ArrayLike,
+    params: CloudParams,
+    schedule: CloudSchedule | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Cloud modifiers k_DNI, k_DHI on the grid, shape (runs, n), from the run's uniforms.
 
     docs/model.md §4.2: :func:`cloud_states`, :func:`episode_opacity`, :func:`smoothed_opacity` and
     :func:`cloud_modifiers` in turn. ``u_initial`` has shape (runs,), the others (runs, n) with n
-    from :func:`cloud_grid_size`.
+    from :func:`cloud_grid_size`. With a ``schedule`` (a forecast, §4.2.1) the transition
+    probabilities, the initial state and the opacity of the episodes vary along the grid.
     """
     # Grid-major (n, runs) throughout: each step of the loops reads one contiguous row.
-    clear = _clear_grid(u_initial, u_transition, params)
-    smoothed = _smoothed_grid(_opacity_grid(clear, u_opaque, u_level, params.p_opaque), params)
+    clear = _clear_grid(u_initial, u_transition, params, schedule)
+    if schedule is None:
+        opacity = _opacity_grid(clear, u_opaque, u_level, params.p_opaque)
+    else:
+        n = clear.shape[0]
+        opacity = _opacity_grid(
+            clear,
+            u_opaque,
+            u_level,
+            schedule.p_opaque[:n],
+            schedule.partial_min[:n],
+            schedule.partial_range[:n],
+        )
+    smoothed = _smoothed_grid(opacity, params)
     return cloud_modifiers(np.ascontiguousarray(smoothed.T), params.k_dni_min, params.k_dhi_max)
 
 

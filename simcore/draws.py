@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simcore import clearsky, clouds
+from simcore import clearsky, clouds, forecast
 from simcore.mission import MissionSetup
 from simcore.rng import Stream, normals, uniforms
 
@@ -51,12 +51,14 @@ def draw_runs(setup: MissionSetup, first_run: int, n_runs: int) -> RunDraws:
     else:
         params = setup.clouds
         n_grid = clouds.cloud_grid_size(setup.max_duration_s, params)
+        schedule = None if setup.forecast is None else forecast.cloud_schedule(setup.forecast, params, n_grid)
         k_dni, k_dhi = clouds.cloud_profile(
             uniforms(seed, Stream.CLOUD_INITIAL, first_run, n_runs, 1)[:, 0],
             uniforms(seed, Stream.CLOUD_TRANSITION, first_run, n_runs, n_grid),
             uniforms(seed, Stream.CLOUD_OPAQUE, first_run, n_runs, n_grid),
             uniforms(seed, Stream.CLOUD_LEVEL, first_run, n_runs, n_grid),
             params,
+            schedule,
         )
         step_s = params.step_min * 60.0
 

@@ -13,6 +13,7 @@ themselves never see the request schema.
 
 from __future__ import annotations
 
+import calendar
 import dataclasses
 import datetime as dt
 from dataclasses import dataclass
@@ -25,6 +26,7 @@ from simcore.battery import BatteryParams, load_battery
 from simcore.climate import Climate, load_climate
 from simcore.clouds import CloudParams
 from simcore.data import load_record
+from simcore.forecast import CloudForecast
 from simcore.profile import FlightProfile, ProfileInputs
 from simcore.profile_cache import build_profile
 from simcore.pv import PVParams, load_pv
@@ -90,6 +92,7 @@ class MissionSetup:
     pv_efficiency_rel: float
     seed: int
     profile: FlightProfile
+    forecast: CloudForecast | None = None  # clouds.forecast on the mission clock (docs/model.md §4.2.1)
 
     def day_and_lst(self, t_s: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Day of year and local standard time [h] at mission time ``t_s`` (crosses midnight)."""
@@ -100,9 +103,27 @@ class MissionSetup:
         return self.battery.scaled(battery_factor)
 
     def flight_air_temperature_c(self, day_of_year, lst_h, altitude_msl_m):
-        """Air temperature at the aircraft [°C]: Parton–Logan at the ground less the lapse (docs/model.md §4.3)."""
+        """Air temperature at the aircraft [°C]: the ground's (Parton–Logan, or a forecast's) less the lapse.
+
+        docs/model.md §4.3; a forecast's temperatures §4.2.1.
+        """
+        ground_c = self._forecast_temperature_c(day_of_year, lst_h)
+        if ground_c is None:
+            ground_c = self._parton_logan_c(day_of_year, lst_h)
+        return temperature.flight_air_temperature_c(
+            ground_c, np.asarray(altitude_msl_m) - self.elevation_m, self.climate.lapse_rate_k_per_m
+        )
+
+    def _forecast_temperature_c(self, day_of_year, lst_h) -> np.ndarray | None:
+        if self.forecast is None or self.forecast.temperature_c is None:
+            return None
+        year_days = 366 if calendar.isleap(self.start_date.year) else 365
+        days_after = np.mod(np.asarray(day_of_year) - self.start_date.timetuple().tm_yday, year_days)
+        return self.forecast.ground_temperature_c(24.0 * days_after + np.asarray(lst_h) - self.start_lst_h)
+
+    def _parton_logan_c(self, day_of_year, lst_h) -> np.ndarray:
         t_min_c, t_max_c, t_min_time_h, t_max_time_h = self.temperature_overrides
-        ground_c = temperature.ground_air_temperature_c(
+        return temperature.ground_air_temperature_c(
             day_of_year,
             lst_h,
             self.climate,
@@ -113,9 +134,6 @@ class MissionSetup:
             t_max_c=t_max_c,
             t_min_time_h=t_min_time_h,
             t_max_time_h=t_max_time_h,
-        )
-        return temperature.flight_air_temperature_c(
-            ground_c, np.asarray(altitude_msl_m) - self.elevation_m, self.climate.lapse_rate_k_per_m
         )
 
     def optical_depths(self, day_of_year: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -155,6 +173,61 @@ def cloud_params(clouds: Clouds) -> CloudParams:
         k_dni_min=clouds.k_dni,
         k_dhi_max=clouds.k_dhi,
     )
+
+
+def cloud_forecast(request: MissionRequest) -> CloudForecast | None:
+    """The request's ``clouds.forecast`` on the mission clock, or None. docs/model.md §4.2.1.
+
+    A forecast time is the site's clock at ``utc_offset_seconds`` from UTC (null: local standard
+    time); local standard time is UTC + λ_std/15 h, λ_std = ``location.standard_meridian_deg``.
+    Each hour is placed at its start, in hours after take-off (``date`` at ``start_time_lst``).
+    """
+    block = request.clouds.forecast
+    if block is None or not request.clouds.enabled:
+        return None
+    hours, offset_s = block.hours()
+    to_lst = dt.timedelta(
+        seconds=(0.0 if offset_s is None else request.location.standard_meridian_deg * 240.0 - offset_s)
+    )
+    takeoff = dt.datetime.combine(request.date, dt.time()) + dt.timedelta(hours=request.start_hours)
+    start_h = np.array([(hour.start + to_lst - takeoff).total_seconds() / 3600.0 for hour in hours])
+
+    def column(name: str) -> np.ndarray:
+        return np.array([np.nan if getattr(h, name) is None else getattr(h, name) for h in hours], dtype=float)
+
+    layers = np.column_stack([column(f"cloud_cover_{layer}_pct") for layer in ("low", "mid", "high")]) / 100.0
+    temperature_c = column("temperature_c")
+    return CloudForecast(
+        hour_start_h=start_h,
+        cover=column("cloud_cover_pct") / 100.0,
+        layer_cover=None if np.isnan(layers).all() else layers,
+        temperature_c=None if np.isnan(temperature_c).all() else temperature_c,
+        episode_h=block.episode_h,
+    )
+
+
+def check_forecast(request: MissionRequest) -> None:
+    """A forecast must span take-off to ``required_duration_min`` after it (docs/model.md §4.2.1).
+
+    Beyond its last hour the last hour's cover persists, so a flight may outlast the forecast.
+
+    Raises
+    ------
+    RequestError
+        Naming ``clouds.forecast.hourly`` (or ``clouds.forecast.open_meteo.hourly``).
+    """
+    forecast = cloud_forecast(request)
+    if forecast is None:
+        return
+    required_h = request.required_duration_min / 60.0
+    if not forecast.covers(required_h):
+        source = ("hourly",) if request.clouds.forecast.hourly is not None else ("open_meteo", "hourly")
+        first, last = forecast.hour_start_h[0], forecast.hour_start_h[-1] + 1.0
+        raise RequestError(
+            ("clouds", "forecast", *source),
+            f"the forecast spans {first:+.2f} h to {last:+.2f} h from take-off (local standard time); it must "
+            f"cover take-off to the required duration, 0 h to {required_h:+.2f} h",
+        )
 
 
 def trajectory_for(mission: Mission, bank_rad: float, roll_rate_rad_s: float) -> Trajectory:
@@ -245,7 +318,8 @@ def cell_efficiency_ref(design: Design, calibration: Calibration, pv: PVParams) 
 
 
 def check_request(request: MissionRequest) -> None:
-    """Checks that need the model (trajectory geometry); raises :class:`RequestError` naming the field."""
+    """Model checks (trajectory geometry, forecast span); raise :class:`RequestError` naming the field."""
+    check_forecast(request)
     turn = load_aircraft(request.design.aircraft).turn
     try:
         trajectory_for(request.mission, turn.bank_rad, turn.roll_rate_rad_s)
@@ -316,6 +390,7 @@ def prepare(request: MissionRequest) -> MissionSetup:
         pv_efficiency_rel=request.uncertainty.pv_efficiency_rel,
         seed=request.monte_carlo.seed,
         profile=flight_profile(request),
+        forecast=cloud_forecast(request),
     )
 
 
@@ -328,7 +403,9 @@ __all__ = [
     "MissionSetup",
     "RequestError",
     "cell_efficiency_ref",
+    "check_forecast",
     "check_request",
+    "cloud_forecast",
     "cloud_params",
     "flight_profile",
     "mission_clock",

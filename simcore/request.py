@@ -18,10 +18,12 @@ from pydantic import (
     ConfigDict,
     Field,
     field_validator,
+    model_serializer,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
 
+from simcore.cloud_forecast_request import CloudForecastBlock
 from simcore.data import available
 
 #: Cloud-type presets of docs/model.md §4.2: (k_min,DNI, k_max,DHI).
@@ -112,6 +114,17 @@ class Clouds(_Block):
     p_opaque: float = Field(0.5, ge=0.0, le=1.0, description="p_op, probability that a cloudy episode is fully opaque")
     ramp_min: float = Field(20.0, gt=0.0, le=600.0, description="t_ramp, smoothing of cloud edges")
     step_min: float = Field(10.0, ge=1.0, le=60.0, description="Δt of the cloud grid")
+    forecast: CloudForecastBlock | None = Field(
+        None, description="hourly cover (or an Open-Meteo response) in place of t₀, t₁ (docs/model.md §4.2.1)"
+    )
+
+    @model_serializer(mode="wrap")
+    def _without_absent_forecast(self, handler):
+        # A request without a forecast serialises (and hashes) as it did before the field existed.
+        data = handler(self)
+        if isinstance(data, dict) and data.get("forecast", ...) is None:
+            del data["forecast"]
+        return data
 
     @model_validator(mode="after")
     def _durations(self) -> Clouds:
