@@ -18,7 +18,6 @@ from pydantic import (
     ConfigDict,
     Field,
     field_validator,
-    model_serializer,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
@@ -117,14 +116,6 @@ class Clouds(_Block):
     forecast: CloudForecastBlock | None = Field(
         None, description="hourly cover (or an Open-Meteo response) in place of t₀, t₁ (docs/model.md §4.2.1)"
     )
-
-    @model_serializer(mode="wrap")
-    def _without_absent_forecast(self, handler):
-        # A request without a forecast serialises (and hashes) as it did before the field existed.
-        data = handler(self)
-        if isinstance(data, dict) and data.get("forecast", ...) is None:
-            del data["forecast"]
-        return data
 
     @model_validator(mode="after")
     def _durations(self) -> Clouds:

@@ -129,7 +129,7 @@ def test_full_cover_is_one_overcast_episode() -> None:
 
 def test_request_without_a_forecast_is_unchanged() -> None:
     r = MissionRequest()
-    assert "forecast" not in r.model_dump()["clouds"]
+    assert r.clouds.forecast is None
     assert r.request_hash() == MissionRequest.model_validate(json.loads(r.canonical_json())).request_hash()
     assert setup_for(r).forecast is None
 

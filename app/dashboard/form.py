@@ -47,6 +47,7 @@ LABELS: dict[str, str] = {
     "clouds.k_dni_min": "k_DNI,min (overrides the cloud type)",
     "clouds.k_dhi_max": "k_DHI,max (overrides the cloud type)",
     "clouds.p_opaque": "P(opaque episode)",
+    "clouds.forecast": "Cloud forecast (paste an Open-Meteo response, or edit an hourly table)",
 }
 
 #: Name suffix → unit shown next to the input (units live in the request's field names).
@@ -278,7 +279,10 @@ SECTIONS: tuple[tuple[str, tuple[str, ...]], ...] = (
         ),
     ),
     ("Date and time", ("date", "start_time_lst", "required_duration_min")),
-    ("Cloud forecast", ("clouds.enabled", "clouds.preset", "clouds.mean_cloudy_h", "clouds.mean_clear_h")),
+    (
+        "Cloud forecast",
+        ("clouds.enabled", "clouds.preset", "clouds.mean_cloudy_h", "clouds.mean_clear_h", "clouds.forecast"),
+    ),
     ("Design", ("design.solar_coverage", "design.battery_capacity_ah")),
     ("Monte Carlo", ("monte_carlo.runs", "monte_carlo.seed")),
 )

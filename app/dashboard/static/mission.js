@@ -20,6 +20,7 @@ import {
   sameValue,
   shortId,
 } from "./common.js";
+import { coverOnMissionClock } from "./forecast.js";
 
 initApiKey();
 
@@ -97,10 +98,35 @@ async function step() {
 
 // ---------------------------------------------------------------- the result
 
+/** The forecast cover as steps on the flight-time axis (empty without a forecast). */
+function coverTrace(result, theme) {
+  const steps = coverOnMissionClock(result.request);
+  const end = Math.max(...result.survival.t_min, result.success.required_duration_min);
+  const shown = steps.filter((s) => s.end_min > 0 && s.start_min < end);
+  if (!shown.length) return [];
+  const x = shown.flatMap((s) => [Math.max(s.start_min, 0), Math.min(s.end_min, end)]);
+  const y = shown.flatMap((s) => [s.cover_pct, s.cover_pct]);
+  return [
+    {
+      name: "Forecast cloud cover",
+      x,
+      y,
+      yaxis: "y2",
+      mode: "lines",
+      line: { color: theme.muted ?? "rgba(110, 110, 110, 0.8)", width: 1, shape: "hv" },
+      fill: "tozeroy",
+      fillcolor: "rgba(128, 128, 128, 0.15)",
+      hovertemplate: "t = %{x:.0f} min<br>cloud cover %{y:.0f} %<extra></extra>",
+    },
+  ];
+}
+
 function survivalPlot(result, theme) {
   const { t_min: t, probability, ci95_low: low, ci95_high: high } = result.survival;
   const { required_duration_min: required, probability: p, ci95 } = result.success;
+  const cover = coverTrace(result, theme);
   const traces = [
+    ...cover,
     {
       name: "95 % band (upper)",
       x: t,
@@ -141,8 +167,19 @@ function survivalPlot(result, theme) {
   const layout = baseLayout(theme, {
     xaxis: { title: { text: "Flight time t (min)" }, rangemode: "tozero" },
     yaxis: { title: { text: "P(still flying at t)" }, range: [0, 1.02], tickformat: ".0%" },
+    ...(cover.length
+      ? {
+          yaxis2: {
+            title: { text: "Forecast cloud cover (%)" },
+            overlaying: "y",
+            side: "right",
+            range: [0, 102],
+            showgrid: false,
+          },
+        }
+      : {}),
     legend: { orientation: "h", y: -0.22 },
-    margin: { l: 64, r: 16, t: 16, b: 88 },
+    margin: { l: 64, r: cover.length ? 64 : 16, t: 16, b: 88 },
     shapes: [
       {
         type: "line",

@@ -1,6 +1,7 @@
 // The new-mission form: reads every [data-path] input into a MissionRequest, posts it, and shows
 // the API's 422 messages next to the fields they name.
 import { api, element, initApiKey, missionPath, shortId } from "./common.js";
+import { asForecast, attachForecastTable } from "./forecast.js";
 
 initApiKey();
 
@@ -42,7 +43,8 @@ function readInput(input) {
   if (kind === "json") {
     if (raw === "") return { value: null };
     try {
-      return { value: JSON.parse(raw) };
+      const value = JSON.parse(raw);
+      return { value: input.dataset.path === "clouds.forecast" ? asForecast(value) : value };
     } catch {
       return { error: "Not valid JSON, e.g. [[0, 0], [250, 0], [250, 250]]." };
     }
@@ -118,6 +120,9 @@ for (const key of LOCATION_KEYS) {
     presetSelect.value = index < 0 ? "custom" : String(index);
   });
 }
+
+const forecastInput = byPath.get("clouds.forecast");
+if (forecastInput) attachForecastTable(forecastInput);
 
 const clearSky = byPath.get("clouds.enabled");
 const cloudPreset = byPath.get("clouds.preset");
