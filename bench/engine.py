@@ -1,7 +1,8 @@
 """Benchmark of the Monte Carlo engine; prints one JSON object.
 
-Figures: the default request's 10,000-run simulate time with the profile cached, the whole
-`sortie simulate` process, the per-run speed-up of the fast engine over the 0.1 s reference
+Figures: the default request's 10,000-run simulate time with the profile cached, the same request
+driven by an hourly cloud forecast (docs/model.md §4.2.1) and its cost relative to the stationary
+one, the whole `sortie simulate` process, the per-run speed-up of the fast engine over the 0.1 s reference
 engine measured in this same run, their flight-time agreement, and sample-steps per second.
 Usage: ``python bench/engine.py [--reference-runs 20] [--repeat 3]``.
 """
@@ -33,6 +34,33 @@ def _machine() -> dict:
     }
 
 
+def forecast_request(request: MissionRequest) -> MissionRequest:
+    """``request`` with a 25-hour forecast from take-off: cover 20 … 80 % by layer, and temperatures."""
+    hours = []
+    for i in range(25):
+        cover = 50.0 + 30.0 * np.sin(i / 3.0)
+        hours.append(
+            {
+                "time": f"2026-07-{15 + (12 + i) // 24:02d}T{(12 + i) % 24:02d}:00",
+                "cloud_cover_pct": round(cover),
+                "cloud_cover_low_pct": round(cover / 2),
+                "cloud_cover_mid_pct": 20,
+                "cloud_cover_high_pct": 40,
+                "temperature_c": 20.0 + 4.0 * np.cos(i / 4.0),
+            }
+        )
+    return request.with_overrides(clouds={"forecast": {"hourly": hours, "episode_h": 2.5}})
+
+
+def _best_of(request: MissionRequest, repeat: int) -> tuple[float, list[float], object]:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = simulate(request)
+        times.append(time.perf_counter() - t0)
+    return min(times), times, result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--reference-runs", type=int, default=20)
@@ -45,12 +73,10 @@ def main() -> None:
     profile_s = time.perf_counter() - t0
     simulate(request.with_overrides(monte_carlo={"runs": 16}))  # compile / load the numba kernels
 
-    fast_s = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        result = simulate(request)
-        fast_s.append(time.perf_counter() - t0)
-    fast = min(fast_s)
+    forecast = forecast_request(request)
+    setup_for(forecast)
+    fast, fast_s, result = _best_of(request, args.repeat)
+    forecast_s, forecast_all_s, forecast_result = _best_of(forecast, args.repeat)
     runs = request.monte_carlo.runs
     steps = float(np.sum(result.flight_time_min.mean * 60.0 * runs / energy.ENERGY_STEP_S))
 
@@ -84,6 +110,10 @@ def main() -> None:
                 "profile_s": round(profile_s, 4),
                 "simulate_10k_s": round(fast, 4),
                 "simulate_10k_all_s": [round(x, 4) for x in fast_s],
+                "simulate_10k_forecast_s": round(forecast_s, 4),
+                "simulate_10k_forecast_all_s": [round(x, 4) for x in forecast_all_s],
+                "forecast_over_stationary": round(forecast_s / fast, 3),
+                "forecast_success_probability": forecast_result.success.probability,
                 "draws_10k_s": round(draws_s, 4),
                 "sortie_simulate_process_s": round(process_s, 3),
                 "reference_runs": n_ref,
