@@ -12,7 +12,7 @@ from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from app.api.routes import dashboard, health, missions, studies
+from app.api.routes import cloud_fits, dashboard, health, missions, studies
 from app.db import create_db_engine, upgrade
 from app.queue import JobQueue
 from app.settings import Settings, load_settings
@@ -102,6 +102,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         )
     app.include_router(missions.router)
     app.include_router(studies.router)
+    app.include_router(cloud_fits.router)
     app.include_router(health.router)
     app.include_router(dashboard.router)
     return app

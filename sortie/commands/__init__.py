@@ -1,5 +1,5 @@
 """Command groups of the ``sortie`` CLI. Each module exposes ``register(subparsers)``."""
 
-from sortie.commands import calibrate, forecast, profile, reproduce, service, simulate, study
+from sortie.commands import calibrate, clouds, forecast, profile, reproduce, service, simulate, study
 
-MODULES = [simulate, calibrate, profile, study, forecast, reproduce, service]
+MODULES = [simulate, calibrate, profile, study, forecast, clouds, reproduce, service]

@@ -1,0 +1,467 @@
+"""Fitting the cloud process of docs/model.md §4.2 to a measured irradiance series (§4.2.2).
+
+Pipeline, for a series at any regular step from 1 min to 1 h:
+
+1. the clear sky of the site — pvlib's Ineichen–Perez model with pvlib's monthly Linke turbidity
+   and solar position — and the cloud signal b = 1 − DNI/DNI_cs (beam given), or, from GHI alone,
+   b = (1 − GHI/GHI_cs)/(f_b − f_d) with f_b, f_d the clear sky's beam and diffuse shares (under
+   the preset relation k_DHI,max = 2 − k_DNI,min, b is Ô (1 − k_DNI,min) either way);
+2. the series on the fit grid Δt = max(step, 10 min) (means of the samples of each step); samples
+   with the sun below 10° or missing values are gaps;
+3. the state of each sample: cloudy where b exceeds both ``min_signal`` and half of its largest
+   value within ±3 samples (the half-height of the local episode, which keeps the lengths of
+   smoothed episodes), single-sample flicker removed;
+4. the dwell times: each episode between gaps lasts D = m + K samples with K ~ Geometric(p_i)
+   (§4.2), m = t_min/Δt; m is the shortest complete episode less one step, and p_i the maximum of
+   the likelihood with right censoring at nights and gaps (episodes that begin at a gap are left
+   out, since their start is unknown): p̂ = n / (n + Σ (K − 1) + Σ_censored (L − m − 1)⁺), so
+   t̂_i = (m + 1/p̂) Δt;
+5. the opacity: the plateau (largest b) of every cloudy episode long enough to reach it
+   (≥ 8 steps); the highest cluster of plateaus is the opaque one, 1 − k_DNI,min, and p_op is its
+   share; k_DHI,max is the median DHI/DHI_cs at the plateau of opaque episodes (2 − k_DNI,min
+   from GHI alone);
+6. 95 % intervals by bootstrap over days (episodes never cross a night, so days are independent
+   blocks).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from simcore import clouds
+from simcore.clouds import CloudParams
+
+#: The cloud grid of the model (docs/model.md §4.2): the fit grid is never finer [min].
+MODEL_STEP_MIN = 10.0
+#: Below this solar elevation the clear-sky index is unreliable: treated as a gap [deg].
+MIN_ELEVATION_DEG = 10.0
+#: Cloudy episodes at least this long reach their plateau through the model's smoothing [steps].
+PLATEAU_STEPS = 10
+#: Indirect inference: realisations of the model per iteration, and iterations.
+CORRECTION_RUNS = 8
+CORRECTION_ITERATIONS = 5
+#: The model's edge smoothing t_ramp, which the correction simulates (docs/model.md §4.2) [min].
+MODEL_RAMP_MIN = 20.0
+#: Half-width of the window of the local half-height threshold [steps].
+LOCAL_WINDOW_STEPS = 3
+#: A plateau above this share of the opaque one is an opaque episode (partial ones reach 0.8) [-].
+OPAQUE_SHARE = 0.9
+PARAMETERS = ("mean_cloudy_h", "mean_clear_h", "min_dwell_min", "k_dni_min", "k_dhi_max", "p_opaque")
+
+
+class CloudFitError(ValueError):
+    """A series that cannot be fitted; ``field`` names the input at fault."""
+
+    def __init__(self, field: str, message: str) -> None:
+        super().__init__(f"{field}: {message}")
+        self.field = field
+        self.message = message
+
+
+@dataclass(frozen=True)
+class Site:
+    """Where the series was measured."""
+
+    latitude_deg: float
+    longitude_deg: float
+    timezone: str = "UTC"  # IANA name or a fixed offset such as "Etc/GMT-1"; the zone of naive times
+    elevation_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class DaySample:
+    """What one day contributes to the estimates (the bootstrap resamples these)."""
+
+    lengths: dict[int, np.ndarray]  # state → lengths [steps] of the episodes that start in view
+    censored: dict[int, np.ndarray]  # state → whether each of those ends at a gap
+    plateaus: np.ndarray  # b at the plateau of each long cloudy episode
+    diffuse_ratios: np.ndarray  # DHI/DHI_cs at those plateaus (NaN without DHI)
+    hours: float  # daylight hours used
+
+
+@dataclass(frozen=True)
+class CloudFit:
+    """Fitted cloud parameters, ready for a request's ``clouds`` block (docs/model.md §4.2.2)."""
+
+    mean_cloudy_h: float
+    mean_clear_h: float
+    min_dwell_min: float
+    k_dni_min: float
+    k_dhi_max: float
+    p_opaque: float
+    ci95: dict[str, tuple[float, float]]
+    hours_used: float
+    step_min: float
+    episodes: dict[str, int]
+    source: str  # "dni_dhi" or "ghi"
+    plot: dict = field(default_factory=dict, repr=False)
+
+    def as_dict(self) -> dict:
+        """The JSON answer of ``sortie clouds fit`` and ``POST /api/v1/cloud-fits``."""
+        return {
+            **{name: getattr(self, name) for name in PARAMETERS},
+            "ci95": {name: list(bounds) for name, bounds in self.ci95.items()},
+            "hours_used": self.hours_used,
+            "step_min": self.step_min,
+            "episodes": self.episodes,
+            "source": self.source,
+            "plot": self.plot,
+        }
+
+    def clouds_block(self) -> dict:
+        """The fitted values as a request's ``clouds`` fields."""
+        return {name: getattr(self, name) for name in PARAMETERS} | {"step_min": MODEL_STEP_MIN}
+
+
+def read_series(frame: pd.DataFrame) -> tuple[pd.DatetimeIndex, dict[str, np.ndarray]]:
+    """Times and irradiance columns of a measured series (``time`` and ``ghi_wm2``, or ``dni_wm2`` and ``dhi_wm2``).
+
+    Raises
+    ------
+    CloudFitError
+        Naming the missing or unreadable column.
+    """
+    if "time" not in frame.columns:
+        raise CloudFitError("time", "the series needs a 'time' column")
+    try:
+        times = pd.DatetimeIndex(pd.to_datetime(frame["time"]))
+    except (ValueError, TypeError) as err:
+        raise CloudFitError("time", f"not readable as times: {err}") from err
+    has_beam = {"dni_wm2", "dhi_wm2"} <= set(frame.columns)
+    if not has_beam and "ghi_wm2" not in frame.columns:
+        raise CloudFitError("ghi_wm2", "the series needs 'ghi_wm2', or 'dni_wm2' and 'dhi_wm2'")
+    names = ("dni_wm2", "dhi_wm2") if has_beam else ("ghi_wm2",)
+    columns = {}
+    for name in names:
+        values = pd.to_numeric(frame[name], errors="coerce").to_numpy(dtype=float)
+        columns[name] = values
+    return times, columns
+
+
+def regular_step_min(times: pd.DatetimeIndex) -> float:
+    """The series' step [min]: the most common spacing, which must lie in [1, 60] min."""
+    if times.size < 3:
+        raise CloudFitError("time", "the series needs at least three samples")
+    if not times.is_monotonic_increasing:
+        raise CloudFitError("time", "times must increase")
+    spacing = np.diff(times.values).astype("timedelta64[ms]").astype(float) / 60e3
+    values, counts = np.unique(np.round(spacing, 6), return_counts=True)
+    step = float(values[np.argmax(counts)])
+    if not 1.0 <= step <= 60.0:
+        raise CloudFitError("time", f"the step must lie between 1 min and 1 h (got {step:g} min)")
+    return step
+
+
+def cloud_signal(
+    times: pd.DatetimeIndex, columns: dict[str, np.ndarray], site: Site
+) -> tuple[pd.DataFrame, float, str]:
+    """The cloud signal b, DHI/DHI_cs and daylight on the fit grid (steps 1–2 of the module docstring).
+
+    Returns
+    -------
+    grid : pandas.DataFrame
+        Indexed by the fit grid: ``b``, ``diffuse_ratio`` (NaN without DHI), ``valid``.
+    step_min : float
+        Δt of the fit grid [min].
+    source : str
+        ``"dni_dhi"`` or ``"ghi"``.
+    """
+    import pvlib  # the fit's own dependency: the rest of simcore never needs it
+
+    step = regular_step_min(times)
+    if times.tz is None:
+        times = times.tz_localize(site.timezone, ambiguous="NaT", nonexistent="NaT")
+    # A whole number of model steps, so that the correction can average the model's grid onto it.
+    fit_step = MODEL_STEP_MIN * math.ceil(step / MODEL_STEP_MIN - 1e-9)
+    frame = pd.DataFrame(columns, index=times)
+    frame = frame[~frame.index.isna()]
+    rule = f"{int(round(fit_step * 60))}s"
+    grid = frame.resample(rule, label="left", closed="left").mean() if fit_step > step else frame
+    grid = grid.asfreq(rule)
+    location = pvlib.location.Location(site.latitude_deg, site.longitude_deg, grid.index.tz, site.elevation_m)
+    # The clear sky at the middle of each grid step (a sample is the mean over its step).
+    middle = grid.index + pd.Timedelta(minutes=fit_step / 2) if fit_step > step else grid.index
+    position = location.get_solarposition(middle)
+    clear = location.get_clearsky(middle, model="ineichen", solar_position=position)
+    elevation = position["apparent_elevation"].to_numpy()
+    dni_cs, dhi_cs, ghi_cs = (clear[k].to_numpy() for k in ("dni", "dhi", "ghi"))
+    valid = (elevation >= MIN_ELEVATION_DEG) & (ghi_cs > 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if "dni_wm2" in grid:
+            source = "dni_dhi"
+            b = 1.0 - grid["dni_wm2"].to_numpy() / dni_cs
+            diffuse_ratio = grid["dhi_wm2"].to_numpy() / dhi_cs
+        else:
+            source = "ghi"
+            beam_share = dni_cs * np.sin(np.radians(elevation)) / ghi_cs
+            contrast = beam_share - (1.0 - beam_share)
+            b = (1.0 - grid["ghi_wm2"].to_numpy() / ghi_cs) / contrast
+            valid &= contrast > 0.2
+            diffuse_ratio = np.full(b.shape, np.nan)
+    valid &= np.isfinite(b)
+    out = pd.DataFrame({"b": np.where(valid, b, np.nan), "diffuse_ratio": diffuse_ratio, "valid": valid}, grid.index)
+    return out, fit_step, source
+
+
+def classify(b: np.ndarray, min_signal: float) -> np.ndarray:
+    """States on the fit grid: 0 cloudy, 1 clear, −1 gap (step 3 of the module docstring)."""
+    n = b.size
+    filled = np.where(np.isnan(b), -np.inf, b)
+    local = np.full(n, -np.inf)
+    for shift in range(-LOCAL_WINDOW_STEPS, LOCAL_WINDOW_STEPS + 1):
+        lo, hi = max(0, -shift), min(n, n - shift)
+        local[lo:hi] = np.maximum(local[lo:hi], filled[lo + shift : hi + shift])
+    cloudy = (filled > min_signal) & (filled > 0.5 * local)
+    states = np.where(np.isnan(b), -1, np.where(cloudy, 0, 1))
+    # Flicker: a lone sample between two of the other state (no gap) takes their state.
+    lone = np.zeros(n, dtype=bool)
+    lone[1:-1] = (states[:-2] == states[2:]) & (states[1:-1] != states[:-2]) & (states[:-2] >= 0) & (states[1:-1] >= 0)
+    states[lone] = states[np.flatnonzero(lone) - 1]
+    return states
+
+
+def _episodes(states: np.ndarray) -> list[tuple[int, int, int, bool, bool]]:
+    """(state, first index, length, starts at a gap, ends at a gap) of every run of one state."""
+    out = []
+    n = states.size
+    change = np.flatnonzero(np.diff(states)) + 1
+    starts = np.concatenate(([0], change))
+    stops = np.concatenate((change, [n]))
+    for a, z in zip(starts, stops, strict=True):
+        s = int(states[a])
+        if s < 0:
+            continue
+        left_gap = a == 0 or states[a - 1] < 0
+        right_gap = z == n or states[z] < 0
+        out.append((s, int(a), int(z - a), bool(left_gap), bool(right_gap)))
+    return out
+
+
+def day_samples(grid: pd.DataFrame, states: np.ndarray, step_min: float) -> list[DaySample]:
+    """Per-day episode statistics (an episode belongs to the day it starts on)."""
+    b = grid["b"].to_numpy()
+    diffuse = grid["diffuse_ratio"].to_numpy()
+    days = grid.index.normalize()
+    day_codes, day_index = np.unique(days.asi8, return_inverse=True)
+    lengths: list[dict[int, list[int]]] = [{0: [], 1: []} for _ in day_codes]
+    censored: list[dict[int, list[bool]]] = [{0: [], 1: []} for _ in day_codes]
+    plateaus: list[list[float]] = [[] for _ in day_codes]
+    ratios: list[list[float]] = [[] for _ in day_codes]
+    for state, first, length, left_gap, right_gap in _episodes(states):
+        d = day_index[first]
+        if state == 0 and length >= PLATEAU_STEPS:
+            peak = first + int(np.nanargmax(b[first : first + length]))
+            plateaus[d].append(float(b[peak]))
+            ratios[d].append(float(diffuse[peak]))
+        if left_gap:
+            continue
+        lengths[d][state].append(length)
+        censored[d][state].append(right_gap)
+    valid = grid["valid"].to_numpy()
+    hours = np.bincount(day_index, weights=valid.astype(float), minlength=day_codes.size) * step_min / 60.0
+    return [
+        DaySample(
+            lengths={s: np.array(lengths[d][s], dtype=int) for s in (0, 1)},
+            censored={s: np.array(censored[d][s], dtype=bool) for s in (0, 1)},
+            plateaus=np.array(plateaus[d]),
+            diffuse_ratios=np.array(ratios[d]),
+            hours=float(hours[d]),
+        )
+        for d in range(day_codes.size)
+    ]
+
+
+def _dwell_steps(days: Sequence[DaySample]) -> int:
+    complete = [d.lengths[s][~d.censored[s]] for d in days for s in (0, 1)]
+    joined = np.concatenate(complete) if complete else np.array([], dtype=int)
+    return max(int(joined.min()) - 1, 0) if joined.size else 0
+
+
+def _mean_duration_steps(days: Sequence[DaySample], state: int, m: int) -> float:
+    """Censored maximum likelihood of the mean duration m + 1/p [steps] (step 4 of the module docstring)."""
+    lengths = np.concatenate([d.lengths[state] for d in days])
+    censored = np.concatenate([d.censored[state] for d in days])
+    done = lengths[~censored]
+    n = done.size
+    exposure = np.sum(done - m - 1) + np.sum(np.maximum(lengths[censored] - m - 1, 0))
+    if n == 0:
+        return np.inf
+    return m + (n + exposure) / n
+
+
+def _opacity(days: Sequence[DaySample], source: str) -> tuple[float, float, float]:
+    plateaus = np.concatenate([d.plateaus for d in days])
+    ratios = np.concatenate([d.diffuse_ratios for d in days])
+    if plateaus.size == 0:
+        return np.nan, np.nan, np.nan
+    top = float(np.quantile(plateaus, 0.95))
+    for _ in range(20):
+        opaque = plateaus > OPAQUE_SHARE * top
+        top = float(np.median(plateaus[opaque]))
+    opaque = plateaus > OPAQUE_SHARE * top
+    k_dni_min = float(np.clip(1.0 - top, 0.0, 1.0))
+    if source == "ghi":
+        k_dhi_max = 2.0 - k_dni_min
+    else:
+        k_dhi_max = float(np.nanmedian(ratios[opaque])) if np.isfinite(ratios[opaque]).any() else np.nan
+    return k_dni_min, max(k_dhi_max, 1.0), float(opaque.mean())
+
+
+def estimate(days: Sequence[DaySample], step_min: float, source: str) -> dict[str, float]:
+    """Point estimates of the six parameters from per-day statistics."""
+    m = _dwell_steps(days)
+    k_dni_min, k_dhi_max, p_opaque = _opacity(days, source)
+    return {
+        "mean_cloudy_h": _mean_duration_steps(days, 0, m) * step_min / 60.0,
+        "mean_clear_h": _mean_duration_steps(days, 1, m) * step_min / 60.0,
+        "min_dwell_min": m * step_min,
+        "k_dni_min": k_dni_min,
+        "k_dhi_max": k_dhi_max,
+        "p_opaque": p_opaque,
+    }
+
+
+#: The parameters whose estimator bias the indirect inference removes.
+CORRECTED = ("mean_cloudy_h", "mean_clear_h", "k_dni_min", "p_opaque")
+
+
+def corrected_estimate(
+    naive: dict[str, float], grid: pd.DataFrame, step_min: float, source: str, min_signal: float, seed: int
+) -> dict[str, float]:
+    """Indirect inference (Gouriéroux, Monfort & Renault 1993): the parameters θ of our model whose
+    series, seen through the same gaps, nights and estimator, give the estimates of the data.
+
+    The classification sees the model's smoothed cloud edges (§4.2), which lengthen short cloudy
+    episodes and swallow short clear ones; θ is therefore iterated as θ ← θ · naive(data) /
+    naive(model at θ), the model simulated ``CORRECTION_RUNS`` times on the grid of the data at
+    Δt = 10 min (averaged onto the fit grid) with common random numbers. t_min stays the data's.
+    """
+    valid = grid["valid"].to_numpy()
+    per_step = int(round(step_min / MODEL_STEP_MIN))
+    n = valid.size * per_step
+    rng = np.random.default_rng(seed + 1)
+    uniforms = [rng.random(CORRECTION_RUNS), *(rng.random((CORRECTION_RUNS, n)) for _ in range(3))]
+    floor_h = (naive["min_dwell_min"] + MODEL_STEP_MIN) / 60.0
+    theta = {name: naive[name] for name in CORRECTED}
+    if not all(np.isfinite(v) for v in theta.values()):
+        return naive
+    for _ in range(CORRECTION_ITERATIONS):
+        params = CloudParams(
+            mean_cloudy_h=max(theta["mean_cloudy_h"], floor_h),
+            mean_clear_h=max(theta["mean_clear_h"], floor_h),
+            min_dwell_min=naive["min_dwell_min"],
+            p_opaque=float(np.clip(theta["p_opaque"], 0.0, 1.0)),
+            ramp_min=MODEL_RAMP_MIN,
+            step_min=MODEL_STEP_MIN,
+            k_dni_min=float(np.clip(theta["k_dni_min"], 0.0, 1.0)),
+            k_dhi_max=naive["k_dhi_max"] if np.isfinite(naive["k_dhi_max"]) else 2.0 - theta["k_dni_min"],
+        )
+        k_dni, _ = clouds.cloud_profile(*uniforms, params)
+        signal = (1.0 - k_dni).reshape(CORRECTION_RUNS, valid.size, per_step).mean(axis=2)
+        simulated = []
+        for b in signal:
+            b = np.where(valid, b, np.nan)
+            sim_grid = pd.DataFrame({"b": b, "diffuse_ratio": np.nan, "valid": valid}, grid.index)
+            sim_days = [d for d in day_samples(sim_grid, classify(b, min_signal), step_min) if d.hours > 0]
+            simulated.append(estimate(sim_days, step_min, "ghi"))
+        for name in CORRECTED:
+            mean = float(np.nanmean([s[name] for s in simulated]))
+            if mean > 0 and np.isfinite(mean):
+                theta[name] *= naive[name] / mean
+    return {**naive, **theta}
+
+
+def _duration_plot(days: Sequence[DaySample], state: int, m: int, mean_steps: float) -> dict:
+    lengths = np.concatenate([d.lengths[state][~d.censored[state]] for d in days])
+    top = int(min(max(lengths.max(initial=m + 1), m + 1), 200))
+    counts = np.bincount(lengths, minlength=top + 1)[: top + 1]
+    p = 1.0 / (mean_steps - m) if np.isfinite(mean_steps) and mean_steps > m else 0.0
+    k = np.arange(top + 1) - m
+    pmf = np.where(k >= 1, p * (1.0 - p) ** np.maximum(k - 1, 0), 0.0)
+    return {"length_steps": list(range(top + 1)), "observed": counts.tolist(), "fitted": (pmf * lengths.size).tolist()}
+
+
+def fit_clouds(
+    frame: pd.DataFrame,
+    site: Site,
+    *,
+    min_signal: float = 0.05,
+    bootstrap: int = 200,
+    seed: int = 0,
+) -> CloudFit:
+    """Fit the cloud process to a measured series. docs/model.md §4.2.2.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Columns ``time`` and ``ghi_wm2``, or ``time``, ``dni_wm2`` and ``dhi_wm2`` [W m-2]; times
+        naive (in ``site.timezone``) or with an offset; a regular step from 1 min to 1 h.
+    site : Site
+    min_signal : float
+        Smallest cloud signal b counted as cloud [-] (above the clear-sky model's own scatter).
+    bootstrap : int
+        Bootstrap resamples of days for the 95 % intervals.
+    seed : int
+        Seed of the bootstrap.
+
+    Raises
+    ------
+    CloudFitError
+        If a column is missing, the step is outside [1, 60] min, or no episode could be seen.
+    """
+    times, columns = read_series(frame)
+    grid, step_min, source = cloud_signal(times, columns, site)
+    states = classify(grid["b"].to_numpy(), min_signal)
+    days = [d for d in day_samples(grid, states, step_min) if d.hours > 0]
+    if not days or all(d.lengths[0].size == 0 or d.lengths[1].size == 0 for d in days):
+        raise CloudFitError("time", "no daylight cloud episodes to fit (too short, or all clear or all cloudy)")
+    naive = estimate(days, step_min, source)
+    point = corrected_estimate(naive, grid, step_min, source, min_signal, seed)
+    factor = {name: point[name] / naive[name] if naive[name] else 1.0 for name in CORRECTED}
+
+    def corrected(values: dict[str, float]) -> dict[str, float]:
+        out = {name: value * factor.get(name, 1.0) for name, value in values.items()}
+        if source == "ghi":  # the preset relation of step 1
+            out["k_dhi_max"] = 2.0 - out["k_dni_min"]
+        return out
+
+    point = corrected(naive)
+    rng = np.random.default_rng(seed)
+    replicates = [
+        corrected(estimate([days[i] for i in rng.integers(0, len(days), len(days))], step_min, source))
+        for _ in range(bootstrap)
+    ]
+    draws = np.array([[r[name] for name in PARAMETERS] for r in replicates])
+    ci95 = {
+        name: (float(np.nanquantile(draws[:, j], 0.025)), float(np.nanquantile(draws[:, j], 0.975)))
+        for j, name in enumerate(PARAMETERS)
+    }
+    m = int(round(point["min_dwell_min"] / step_min))
+    plot = {
+        "cloudy": _duration_plot(days, 0, m, point["mean_cloudy_h"] * 60.0 / step_min),
+        "clear": _duration_plot(days, 1, m, point["mean_clear_h"] * 60.0 / step_min),
+        "plateaus": np.concatenate([d.plateaus for d in days]).round(4).tolist(),
+        "step_min": step_min,
+    }
+    episodes = {
+        "cloudy": int(sum(d.lengths[0].size for d in days)),
+        "clear": int(sum(d.lengths[1].size for d in days)),
+        "opacity": int(sum(d.plateaus.size for d in days)),
+    }
+    return CloudFit(
+        **{name: float(point[name]) for name in PARAMETERS},
+        ci95=ci95,
+        hours_used=float(sum(d.hours for d in days)),
+        step_min=step_min,
+        episodes=episodes,
+        source=source,
+        plot=plot,
+    )
+
+
+__all__ = ["PARAMETERS", "CloudFit", "CloudFitError", "Site", "classify", "cloud_signal", "fit_clouds", "read_series"]
