@@ -106,6 +106,12 @@ def mission_page(request: Request, mission_id: str) -> HTMLResponse:
     )
 
 
+@router.get("/cloud-fits", response_class=HTMLResponse)
+def cloud_fit_page(request: Request) -> HTMLResponse:
+    """Upload a measured series and fit the cloud process to it (docs/model.md §4.2.2)."""
+    return _page(request, "cloud_fit.html", "cloud-fits")
+
+
 @router.get("/compare", response_class=HTMLResponse)
 def compare_page(request: Request, ids: str = Query("", max_length=4000)) -> HTMLResponse:
     """Survival curves of several missions overlaid, labelled by what differs between them."""

@@ -285,3 +285,13 @@ async function startFrom(id) {
 syncDependents();
 const from = new URLSearchParams(window.location.search).get("from");
 if (from) startFrom(from);
+// "Use these in a new mission" of the cloud-fit page: the fitted clouds block.
+const fitted = new URLSearchParams(window.location.search).get("clouds");
+if (fitted) {
+  try {
+    fill({ clouds: JSON.parse(fitted) });
+    submitState.textContent = "Cloud parameters filled in from the cloud fit.";
+  } catch {
+    submitState.textContent = "The cloud parameters in the address could not be read.";
+  }
+}
