@@ -43,7 +43,7 @@ MIN_ELEVATION_DEG = 10.0
 #: Cloudy episodes at least this long reach their plateau through the model's smoothing [steps].
 PLATEAU_STEPS = 10
 #: Indirect inference: realisations of the model per iteration, and iterations.
-CORRECTION_RUNS = 8
+CORRECTION_RUNS = 12
 CORRECTION_ITERATIONS = 5
 #: The model's edge smoothing t_ramp, which the correction simulates (docs/model.md §4.2) [min].
 MODEL_RAMP_MIN = 20.0
@@ -183,9 +183,11 @@ def cloud_signal(
     rule = f"{int(round(fit_step * 60))}s"
     grid = frame.resample(rule, label="left", closed="left").mean() if fit_step > step else frame
     grid = grid.asfreq(rule)
-    location = pvlib.location.Location(site.latitude_deg, site.longitude_deg, grid.index.tz, site.elevation_m)
-    # The clear sky at the middle of each grid step (a sample is the mean over its step).
+    location = pvlib.location.Location(site.latitude_deg, site.longitude_deg, "UTC", site.elevation_m)
+    # The clear sky at the middle of each grid step (a sample is the mean over its step), in UTC:
+    # the series may carry a fixed offset that is no named zone.
     middle = grid.index + pd.Timedelta(minutes=fit_step / 2) if fit_step > step else grid.index
+    middle = middle.tz_convert("UTC")
     position = location.get_solarposition(middle)
     clear = location.get_clearsky(middle, model="ineichen", solar_position=position)
     elevation = position["apparent_elevation"].to_numpy()
@@ -307,8 +309,10 @@ def _opacity(days: Sequence[DaySample], source: str) -> tuple[float, float, floa
     k_dni_min = float(np.clip(1.0 - top, 0.0, 1.0))
     if source == "ghi":
         k_dhi_max = 2.0 - k_dni_min
+    elif np.isfinite(ratios[opaque]).any():
+        k_dhi_max = float(np.nanmedian(ratios[opaque]))
     else:
-        k_dhi_max = float(np.nanmedian(ratios[opaque])) if np.isfinite(ratios[opaque]).any() else np.nan
+        k_dhi_max = np.nan
     return k_dni_min, max(k_dhi_max, 1.0), float(opaque.mean())
 
 
@@ -428,6 +432,11 @@ def fit_clouds(
         out = {name: value * factor.get(name, 1.0) for name, value in values.items()}
         if source == "ghi":  # the preset relation of step 1
             out["k_dhi_max"] = 2.0 - out["k_dni_min"]
+        elif values["k_dni_min"] < 1.0:
+            # DHI/DHI_cs − 1 and b are both proportional to Ô: the plateau's Ô follows the corrected 1 − k_DNI,min.
+            out["k_dhi_max"] = 1.0 + (values["k_dhi_max"] - 1.0) * (1.0 - out["k_dni_min"]) / (
+                1.0 - values["k_dni_min"]
+            )
         return out
 
     point = corrected(naive)

@@ -129,4 +129,4 @@ def test_intervals_cover_the_true_values_in_about_95_percent_of_repeats() -> Non
         for name in PARAMETERS:
             low, high = fit.ci95[name]
             hits[name] += low - 1e-9 <= getattr(TRUE, name) <= high + 1e-9
-    assert all(count >= 34 for count in hits.values()), hits
+    assert all(count >= 34 for count in hits.values()), str(hits)
