@@ -51,6 +51,8 @@ class ForecastHour(_Block):
             raise _error(f"not an ISO 8601 local time 'YYYY-MM-DDTHH:MM': {value!r}") from err
         if when.tzinfo is not None:
             raise _error("give the local time without an offset; utc_offset_seconds holds the offset")
+        if not 1900 <= when.year <= 2200:
+            raise _error(f"the year must lie between 1900 and 2200 (got {when.year})")
         return value
 
     @property
