@@ -47,3 +47,15 @@ def test_hourly_table_writes_the_forecast(server: Any, new_page: Any) -> None:
     assert forecast["hourly"][13] == {**forecast["hourly"][13], "time": "2026-07-15T13:00", "cloud_cover_pct": 90}
     page.click("#forecast-add-hour")
     assert json.loads(page.input_value("#f-clouds-forecast"))["hourly"][-1]["time"] == "2026-07-17T00:00"
+
+
+def test_mission_page_lists_the_forecast_in_one_row(server: Any, new_page: Any) -> None:
+    page = new_page(server)
+    page.goto("/")
+    page.fill("#f-clouds-forecast", RECORDED.read_text())
+    page.fill("#f-monte_carlo-runs", "50")
+    page.click("#submit-mission")
+    page.wait_for_url(re.compile(r"/missions/[A-Za-z0-9_-]+$"))
+    page.wait_for_selector("#parameters tr[data-path='clouds.forecast']", timeout=30_000)
+    assert page.locator("#parameters tr[data-path^='clouds.forecast.']").count() == 0
+    assert "48 hours (Open-Meteo)" in page.text_content("#parameters tr[data-path='clouds.forecast'] td")

@@ -20,7 +20,7 @@ import {
   sameValue,
   shortId,
 } from "./common.js";
-import { coverOnMissionClock } from "./forecast.js";
+import { coverOnMissionClock, forecastHours } from "./forecast.js";
 
 initApiKey();
 
@@ -277,7 +277,16 @@ function metaList(result) {
 function parameterTables(request) {
   const defaultsFlat = flatten(defaults);
   const groups = new Map();
-  for (const [path, value] of flatten(request)) {
+  const forecast = request.clouds?.forecast;
+  const rows = [...flatten(request)].filter(([path]) => !path.startsWith("clouds.forecast."));
+  if (forecast) {
+    // The forecast's hours in one row, not one row per array.
+    const { hours } = forecastHours(forecast);
+    const source = forecast.open_meteo ? "Open-Meteo" : "hourly table";
+    const span = hours.length ? `${hours[0].time} … ${hours.at(-1).time}` : "";
+    rows.push(["clouds.forecast", `${hours.length} hours (${source}) ${span}, episode ${forecast.episode_h} h`]);
+  }
+  for (const [path, value] of rows) {
     if (path === "label") continue; // shown in the title
     const dot = path.indexOf(".");
     const block = dot < 0 ? "date and duration" : path.slice(0, dot);
