@@ -18,7 +18,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from app.aircraft_store import AircraftStore
-from app.api.routes import aircraft, climates, dashboard, health, missions, sites, studies
+from app.api.routes import aircraft, climates, cloud_fits, dashboard, health, missions, sites, studies
 from app.db import create_db_engine, is_unavailable, upgrade
 from app.queue import JobQueue
 from app.settings import Settings, load_settings
@@ -209,6 +209,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(studies.router)
     app.include_router(climates.router)
     app.include_router(sites.router)
+    app.include_router(cloud_fits.router)
     app.include_router(health.router)
     app.include_router(dashboard.router)
     return app

@@ -31,6 +31,7 @@ from simcore import clock
 from simcore.aircraft.performance import PerformanceRecord
 from simcore.climates import CLIMATE_NAME, ClimateRecord
 from simcore.clock import hours_to_hhmm as hours_to_hhmm  # re-exported: the request's HH:MM helpers
+from simcore.cloud_forecast_request import CloudForecastBlock
 from simcore.data import available
 
 #: Cloud-type presets of docs/model.md §4.2: (k_min,DNI, k_max,DHI).
@@ -218,6 +219,9 @@ class Clouds(_Block):
     p_opaque: float = Field(0.5, ge=0.0, le=1.0, description="p_op, probability that a cloudy episode is fully opaque")
     ramp_min: float = Field(20.0, gt=0.0, le=600.0, description="t_ramp, smoothing of cloud edges")
     step_min: float = Field(10.0, ge=1.0, le=60.0, description="Δt of the cloud grid")
+    forecast: CloudForecastBlock | None = Field(
+        None, description="hourly cover (or an Open-Meteo response) in place of t₀, t₁ (docs/model.md §4.2.1)"
+    )
 
     @model_validator(mode="after")
     def _durations(self) -> Clouds:

@@ -1,5 +1,17 @@
 """Command groups of the ``sortie`` CLI. Each module exposes ``register(subparsers)``."""
 
-from sortie.commands import aircraft, battery, calibrate, climate, profile, reproduce, service, simulate, study
+from sortie.commands import (
+    aircraft,
+    battery,
+    calibrate,
+    climate,
+    clouds,
+    forecast,
+    profile,
+    reproduce,
+    service,
+    simulate,
+    study,
+)
 
-MODULES = [simulate, calibrate, profile, study, climate, reproduce, service, battery, aircraft]
+MODULES = [simulate, calibrate, profile, study, climate, forecast, clouds, reproduce, service, battery, aircraft]

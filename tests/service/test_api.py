@@ -228,6 +228,7 @@ def test_openapi_documents_every_route_with_its_response_model(client: TestClien
         "/api/v1/aircraft",
         "/api/v1/aircraft/{name}",
         "/api/v1/aircraft/{name}/power-curve",
+        "/api/v1/cloud-fits",
         "/healthz",
         "/readyz",
     }

@@ -1,6 +1,7 @@
 // The new-mission form: reads every [data-path] input into a MissionRequest, posts it, and shows
 // the API's 422 messages next to the fields they name.
 import { api, element, initApiKey, missionPath, shortId } from "./common.js";
+import { asForecast, attachForecastTable } from "./forecast.js";
 
 initApiKey();
 
@@ -63,7 +64,8 @@ function readInput(input) {
   if (kind === "json") {
     if (raw === "") return { value: null };
     try {
-      return { value: JSON.parse(raw) };
+      const value = JSON.parse(raw);
+      return { value: input.dataset.path === "clouds.forecast" ? asForecast(value) : value };
     } catch {
       return { error: "Not valid JSON, e.g. [[0, 0], [250, 0], [250, 250]]." };
     }
@@ -202,6 +204,9 @@ for (const input of [latitude, longitude]) {
   });
 }
 for (const input of [zone, startLocal, dateInput]) input.addEventListener("change", showLst);
+
+const forecastInput = byPath.get("clouds.forecast");
+if (forecastInput) attachForecastTable(forecastInput);
 
 const clearSky = byPath.get("clouds.enabled");
 const cloudPreset = byPath.get("clouds.preset");
@@ -385,3 +390,14 @@ showLst();
 const from = new URLSearchParams(window.location.search).get("from");
 if (from) startFrom(from);
 else fillInput(document.getElementById("f-date"), tomorrow());
+
+// "Use these in a new mission" of the cloud-fit page: the fitted clouds block.
+const fitted = new URLSearchParams(window.location.search).get("clouds");
+if (fitted) {
+  try {
+    fill({ clouds: JSON.parse(fitted) });
+    submitState.textContent = "Cloud parameters filled in from the cloud fit.";
+  } catch {
+    submitState.textContent = "The cloud parameters in the address could not be read.";
+  }
+}
