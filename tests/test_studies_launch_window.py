@@ -75,15 +75,20 @@ def test_a_window_spreads_over_units_no_larger_than_the_shard():
 
 def test_answer_sentence_states_the_best_start_and_the_ends_of_the_window():
     rows = [
-        {"start_local": "10:00", "probability": 0.412, "ci95": [0.39, 0.43]},
-        {"start_local": "11:30", "probability": 0.476, "ci95": [0.454, 0.498]},
-        {"start_local": "12:00", "probability": 0.44, "ci95": [0.42, 0.46]},
+        {"start_lst": "10:00", "start_local": "10:00", "probability": 0.412, "ci95": [0.39, 0.43]},
+        {"start_lst": "11:30", "start_local": "11:30", "probability": 0.476, "ci95": [0.454, 0.498]},
+        {"start_lst": "12:00", "start_local": "12:00", "probability": 0.44, "ci95": [0.42, 0.46]},
     ]
     assert answer_sentence(rows, rows[1], "LST", 40.0) == (
         "Best start 11:30 (LST): 47.6 % [45.4–49.8 %] to fly 40 min; 10:00: 41.2 %, 12:00: 44.0 %"
     )
     assert (
         answer_sentence(rows[:1], rows[0], "LST", 40.0) == "Best start 10:00 (LST): 41.2 % [39.0–43.0 %] to fly 40 min"
+    )
+    # On the operator's clock (an hour ahead of LST in summer), the LST beside the best start.
+    local = [{**row, "start_local": f"{int(row['start_lst'][:2]) + 1}:{row['start_lst'][3:]}"} for row in rows]
+    assert answer_sentence(local, local[1], "local", 40.0) == (
+        "Best start 12:30 local (11:30 LST): 47.6 % [45.4–49.8 %] to fly 40 min; 11:00: 41.2 %, 13:00: 44.0 %"
     )
 
 

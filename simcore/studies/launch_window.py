@@ -43,26 +43,26 @@ MAX_STARTS = 97
 
 
 def request_clock(request: MissionRequest) -> str:
-    """The clock the request's start is given in (the clock of ``from`` and ``to``)."""
-    return "LST"
+    """The clock the request's start is given in (the clock of ``from`` and ``to``): ``local`` or ``LST``."""
+    return "local" if request.start_time_local is not None else "LST"
 
 
 def request_start(request: MissionRequest) -> str:
     """The request's start, ``"HH:MM"`` in :func:`request_clock`."""
-    return request.start_time_lst
+    return request.start_time_local if request.start_time_local is not None else request.start_time_lst
 
 
 def at_start(request: MissionRequest, start: str) -> MissionRequest:
     """The request starting at ``start`` (``"HH:MM"`` in the request's clock)."""
+    if request.start_time_local is not None:
+        return request.with_overrides(start_time_local=start)
     return request.with_overrides(start_time_lst=start)
 
 
 def start_times(request: MissionRequest) -> dict[str, str]:
-    """The request's start on every clock a result states: ``{"start_lst", "start_local"}``.
-
-    Local time is the solar time of the site until requests carry a time zone.
-    """
-    return {"start_lst": request.start_time_lst, "start_local": request.start_time_lst}
+    """The request's start on every clock a result states: ``{"start_lst", "start_local"}`` (docs/model.md §4.5)."""
+    start = request.start_clock()
+    return {"start_lst": start.lst_hhmm, "start_local": start.local_hhmm}
 
 
 def window(study: StudyRequest) -> tuple[str, str, int]:
@@ -214,19 +214,24 @@ def answer_sentence(
 ) -> str:
     """The window in one sentence: the best start with its band, then the window's first and last starts.
 
-    e.g. ``"Best start 11:30 (LST): 47.6 % [45.4–49.8 %] to fly 40 min; 10:00: 41.2 %, 12:00: 44.0 %"``.
+    e.g. ``"Best start 11:30 local (10:30 LST): 47.6 % [45.4–49.8 %] to fly 40 min; 10:00: 41.2 %,
+    12:00: 44.0 %"`` (the other starts in the request's clock), or ``"Best start 10:30 (LST): …"``.
     """
     if best is None:
         return "No start in the window."
     low, high = best["ci95"]
+    when = (
+        f"{best['start_local']} local ({best['start_lst']} LST)" if clock == "local" else f"{best['start_lst']} (LST)"
+    )
+    key = "start_local" if clock == "local" else "start_lst"
     sentence = (
-        f"Best start {best['start_local']} ({clock}): {_percent(best['probability'])} "
+        f"Best start {when}: {_percent(best['probability'])} "
         f"[{100.0 * low:.1f}–{100.0 * high:.1f} %] to fly {required_duration_min:g} min"
     )
     others = [row for row in (rows[0], rows[-1]) if row is not best]
     others = [row for i, row in enumerate(others) if row not in others[:i]]
     if others:
-        sentence += "; " + ", ".join(f"{row['start_local']}: {_percent(row['probability'])}" for row in others)
+        sentence += "; " + ", ".join(f"{row[key]}: {_percent(row['probability'])}" for row in others)
     return sentence
 
 

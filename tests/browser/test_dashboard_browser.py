@@ -301,6 +301,8 @@ def test_clock_time_start_round_trip(server: Any, new_page: Any) -> None:
     page.wait_for_function("() => document.querySelector('#f-location-timezone').value === 'Europe/Madrid'")
     page.select_option("#f-location-climate", "")  # clear-sky climatology
     page.fill("#f-location-elevation_m", "")
+    page.fill("#f-date", "2026-07-15")  # a summer day: daylight saving time (the form defaults to tomorrow)
+    page.dispatch_event("#f-date", "change")
     page.fill("#f-start_time_local", "10:00")
     page.dispatch_event("#f-start_time_local", "change")
     page.locator("#start-lst-hint", has_text="09:00 local standard time").wait_for()

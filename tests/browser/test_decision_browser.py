@@ -46,7 +46,10 @@ def test_new_mission_then_its_launch_window_states_the_best_start(server: Any, n
     assert study["kind"] == "launch-window" and study["request"]["request"] == mission["request"]
     result = server.http.get(f"/api/v1/studies/{study_id}/result").json()
     sentence = page.locator("#study-answer").inner_text()
-    assert sentence == result["answer"] and sentence.startswith(f"Best start {result['best']['start_local']} (LST): ")
+    best = result["best"]
+    assert sentence == result["answer"]
+    # The form asks clock time: the best start on the operator's clock, with its LST beside it.
+    assert sentence.startswith(f"Best start {best['start_local']} local ({best['start_lst']} LST): ")
     assert page.locator("#study-decision .badge").inner_text() == result["decision"]
     # One chart: the band and P(success) against the start times of the window.
     traces = plot_data(page, "#figure-launch-window")

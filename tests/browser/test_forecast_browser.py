@@ -19,6 +19,8 @@ pytestmark = [pytest.mark.browser, pytest.mark.xdist_group("browser")]
 def test_pasted_open_meteo_response_runs_and_draws_the_cover(server: Any, new_page: Any) -> None:
     page = new_page(server)
     page.goto("/")
+    page.fill("#f-date", "2026-07-15")  # the recorded forecast's day (the form defaults to tomorrow)
+    page.dispatch_event("#f-date", "change")
     page.fill("#f-clouds-forecast", RECORDED.read_text())
     page.fill("#f-monte_carlo-runs", "200")
     page.click("#submit-mission")
@@ -52,6 +54,8 @@ def test_hourly_table_writes_the_forecast(server: Any, new_page: Any) -> None:
 def test_mission_page_lists_the_forecast_in_one_row(server: Any, new_page: Any) -> None:
     page = new_page(server)
     page.goto("/")
+    page.fill("#f-date", "2026-07-15")  # the recorded forecast's day (the form defaults to tomorrow)
+    page.dispatch_event("#f-date", "change")
     page.fill("#f-clouds-forecast", RECORDED.read_text())
     page.fill("#f-monte_carlo-runs", "50")
     page.click("#submit-mission")

@@ -39,15 +39,28 @@ function clockMs(text) {
 }
 
 /** Cover steps on the mission clock: [{start_min, end_min, cover_pct}] for a MissionRequest. */
-export function coverOnMissionClock(request) {
+export function coverOnMissionClock(request, result = null) {
   const { hours, offset } = forecastHours(request?.clouds?.forecast);
   if (!hours.length) return [];
-  const toLstMs = offset === null ? 0 : (request.location.standard_meridian_deg * 240 - offset) * 1000;
-  const takeoffMs = clockMs(`${request.date}T${request.start_time_lst}`);
+  // Both the forecast hours and the take-off in UTC: forecast times are on the clock of their UTC
+  // offset (none: local standard time), the take-off as the result states it on both clocks.
+  const meridianS = (result?.standard_meridian_deg ?? request.location.standard_meridian_deg ?? 0) * 240;
+  const takeoffUtcMs =
+    result?.start_date_local && result?.start_time_local && result?.utc_offset
+      ? clockMs(`${result.start_date_local}T${result.start_time_local}`) - offsetSeconds(result.utc_offset) * 1000
+      : clockMs(`${request.date}T${request.start_time_lst}`) - meridianS * 1000;
   return hours.map((hour) => {
-    const start = (clockMs(hour.time) + toLstMs - takeoffMs) / 60000;
+    const hourUtcMs = clockMs(hour.time) - (offset === null ? meridianS : offset) * 1000;
+    const start = (hourUtcMs - takeoffUtcMs) / 60000;
     return { start_min: start, end_min: start + 60, cover_pct: hour.cloud_cover_pct };
   });
+}
+
+/** "+02:00" → 7200 (seconds east of UTC). */
+function offsetSeconds(text) {
+  const sign = text.startsWith("-") ? -1 : 1;
+  const [hh, mm] = text.replace(/^[+-]/, "").split(":").map(Number);
+  return sign * (hh * 3600 + (mm || 0) * 60);
 }
 
 // ---------------------------------------------------------------- the hourly table editor

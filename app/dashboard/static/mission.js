@@ -115,7 +115,7 @@ async function step() {
 
 /** The forecast cover as steps on the flight-time axis (empty without a forecast). */
 function coverTrace(result, theme) {
-  const steps = coverOnMissionClock(result.request);
+  const steps = coverOnMissionClock(result.request, result);
   const end = Math.max(...result.survival.t_min, result.success.required_duration_min);
   const shown = steps.filter((s) => s.end_min > 0 && s.start_min < end);
   if (!shown.length) return [];
