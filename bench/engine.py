@@ -19,7 +19,9 @@ The CV case (``cv_*``, docs/model.md §6, "Hold steps of a settled pack"): 10,00
 of the AtlantikSolar record on a clear day from 10:00 at SOC 0.6, whose pack fills by noon and sits at
 the charger's CV limit for hours: its time, the same without the hold steps (1,000 runs), and the
 largest flight-time and SOC differences from the 0.1 s kernel (SOC_min 0.47 for the flight times, so
-that the runs land before dawn; the SOC every 600 s).
+that the runs land before dawn; the SOC every 600 s), the same with the block means alone (``*_block_means``:
+steps across a kink of the limiter not resolved, docs/model.md §6, "Steps across a kink") and what
+resolving them costs (``*_kinks_resolved_cost_1k``, 1,000 runs, time with over time without).
 The wind case (``wind_*``, docs/model.md §4.6.8): the forecast-cloud request also driven by a 25-hour
 Open-Meteo wind forecast (3 → 8 m/s at 10 m, veering from 240° to 300°, gusts, turbulence from the
 wind) against the same request in still air, in this same run; the first request for its winds in a
@@ -126,6 +128,8 @@ def long_case(reference_runs: int, repeat: int) -> dict:
 
     rel = rel_diff(simulate_runs(request, 0, reference_runs))
     rel_no_clear = rel_diff(simulate_runs(request, 0, reference_runs, clear_step_s=None))
+    rel_block_means = rel_diff(simulate_runs(request, 0, reference_runs, resolve_kinks=False))
+    block_means_s = _timed_s(request, n, resolve_kinks=False)
     return {
         "long_request": "15 July 15:00 LST, 28 h, moderate clouds, 70 % coverage, 90 Ah at SOC 0.9",
         "long_simulate_10k_s": round(long_s, 3),
@@ -140,6 +144,8 @@ def long_case(reference_runs: int, repeat: int) -> dict:
         "long_flight_time_rel_diff_max": float(rel.max()) if rel.size else None,
         "long_flight_time_rel_diff_mean": float(rel.mean()) if rel.size else None,
         "long_flight_time_rel_diff_max_no_clear_step": float(rel_no_clear.max()) if rel.size else None,
+        "long_flight_time_rel_diff_max_block_means": float(rel_block_means.max()) if rel.size else None,
+        "long_kinks_resolved_cost_1k": round(night_s / block_means_s, 2),
     }
 
 
@@ -156,9 +162,18 @@ def cv_case(reference_runs: int, repeat: int) -> dict:
     landing = MissionRequest.model_validate({**CV_REQUEST, "mission": {**CV_REQUEST["mission"], "min_soc": 0.47}})
     fine = simulate_runs(landing, 0, reference_runs, **fine_steps)
     fast = simulate_runs(landing, 0, reference_runs)
-    landed = ~fine.censored & ~fast.censored
-    rel = np.abs(fast.flight_time_min - fine.flight_time_min)[landed] / fine.flight_time_min[landed]
-    soc_fast, soc_fine = (_soc_every_chunk(request, reference_runs, **steps) for steps in ({}, fine_steps))
+    block_means = simulate_runs(landing, 0, reference_runs, resolve_kinks=False)
+    landed = ~fine.censored & ~fast.censored & ~block_means.censored
+
+    def rel_diff(samples):
+        return np.abs(samples.flight_time_min - fine.flight_time_min)[landed] / fine.flight_time_min[landed]
+
+    rel, rel_block_means = rel_diff(fast), rel_diff(block_means)
+    bias = (fast.flight_time_min - fine.flight_time_min)[landed] / fine.flight_time_min[landed]
+    soc_fast, soc_fine, soc_block_means = (
+        _soc_every_chunk(request, reference_runs, **steps) for steps in ({}, fine_steps, {"resolve_kinks": False})
+    )
+    block_means_s = _timed_s(request, n, resolve_kinks=False)
     return {
         "cv_request": "15 July 10:00 LST, 28 h, clear sky, AtlantikSolar record at SOC 0.6",
         "cv_simulate_10k_s": round(cv_s, 3),
@@ -169,7 +184,11 @@ def cv_case(reference_runs: int, repeat: int) -> dict:
         "cv_hold_step_speedup_1k": round(no_hold_s / hold_s, 2),
         "cv_reference_runs": reference_runs,
         "cv_flight_time_rel_diff_max": float(rel.max()) if rel.size else None,
+        "cv_flight_time_rel_diff_signed_mean": float(bias.mean()) if rel.size else None,
         "cv_soc_rel_diff_max": float(np.max(np.abs(soc_fast - soc_fine) / soc_fine)),
+        "cv_flight_time_rel_diff_max_block_means": float(rel_block_means.max()) if rel.size else None,
+        "cv_soc_rel_diff_max_block_means": float(np.max(np.abs(soc_block_means - soc_fine) / soc_fine)),
+        "cv_kinks_resolved_cost_1k": round(hold_s / block_means_s, 2),
     }
 
 
@@ -342,6 +361,8 @@ def main() -> None:
     reference_s = time.perf_counter() - t0
     fast_same = simulate_runs(request, 0, n_ref)
     rel = np.abs(fast_same.flight_time_min - ref.flight_time_min) / ref.flight_time_min
+    block_means = simulate_runs(request, 0, n_ref, resolve_kinks=False)
+    rel_block_means = np.abs(block_means.flight_time_min - ref.flight_time_min) / ref.flight_time_min
 
     print(
         json.dumps(
@@ -368,6 +389,7 @@ def main() -> None:
                 "speedup_per_run": round((reference_s / n_ref) / (fast / runs), 1),
                 "flight_time_rel_diff_max": float(rel.max()),
                 "flight_time_rel_diff_mean": float(rel.mean()),
+                "flight_time_rel_diff_max_block_means": float(rel_block_means.max()),
                 "sample_steps_per_s": round(steps / fast),
                 "kernel_ns_per_run_second_1_thread": round(kernel_ns_per_run_second(request, runs, args.repeat), 1),
                 "median_flight_time_min": result.flight_time_min.median,

@@ -209,8 +209,11 @@ def simulate_runs(
     night_step_s: float | None = energy.NIGHT_STEP_S,
     clear_step_s: float | None = energy.CLEAR_STEP_S,
     hold_step_s: float | None = energy.HOLD_STEP_S,
+    resolve_kinks: bool = True,
 ) -> RunSamples:
     """Simulate runs ``start … stop − 1`` of the request's batch.
+
+    The step arguments are the fast engine's (:func:`simcore.engines.fast.advance`).
 
     ``progress(done)`` is called with the number of runs of this call finished so far;
     ``should_stop()`` is polled between chunks and raises :class:`Cancelled` when it returns True.
@@ -241,8 +244,9 @@ def simulate_runs(
                     raise Cancelled
                 t_next = min(t + energy.CHUNK_S, setup.max_duration_s)
                 first_minute = energy.advance(
-                    setup, draws, state, t, t_next, energy_step_s, night_step_s, clear_step_s, hold_step_s
-                )
+                    setup, draws, state, t, t_next, energy_step_s, night_step_s, clear_step_s, hold_step_s,
+                    resolve_kinks,
+                )  # fmt: skip
                 block_counts = soc_trace.add_minutes(block_counts, first_minute, state.soc_bins)
                 t = t_next
                 if progress is not None:

@@ -1,6 +1,7 @@
 """Battery packs of aircraft records (simcore/records/battery_pack.py): the datasheet fit, the cell library,
 generic packs and the plausibility refusals (docs/model.md §5)."""
 
+import dataclasses
 import json
 import math
 
@@ -82,7 +83,7 @@ def _simulated_curve(params: BatteryParams, current_a: float, it_stop_ah: float,
 @pytest.mark.parametrize("name", sorted(POINT_SETS))
 def test_the_fit_passes_through_its_points_on_the_simulated_curve(name):
     points = batteries.DatasheetPoints(**POINT_SETS[name])
-    params = BatteryParams(**batteries.fit_tremblay(points).model_dump())
+    params = batteries.fit_tremblay(points).params()
     its, volts = _simulated_curve(params, points.current_a, points.nominal_capacity_ah + 0.01 * points.capacity_ah)
     for it, v in points.points:
         assert np.interp(it, its, volts) == pytest.approx(v, abs=0.020), f"{name}: point at {it} Ah"
@@ -248,6 +249,7 @@ STUDY = {
         ({"r_ohm": 3.0}, "1 C resistive drop"),
         ({"b_per_ah": 0.1}, "exponential zone must end within the pack"),
         ({"v_max_v": 42.0}, "more than 25 % from the full pack's rest voltage"),
+        ({"kp_a_per_v": 27.1}, r"kp_a_per_v · r_ohm = 1.003: the CV controller's one-step loop gain must stay below 1"),
     ],
 )
 def test_absurd_tremblay_parameters_are_refused(change, message):
@@ -257,6 +259,45 @@ def test_absurd_tremblay_parameters_are_refused(change, message):
 
 
 ATLANTIKSOLAR = records.performance_record("atlantiksolar").model_dump(mode="json")
+
+
+def _cv_currents(pack: BatteryParams, surplus_w: float, dt_s: float, seconds: float) -> np.ndarray:
+    """The battery current of each step of a pack charged at a constant surplus from SOC 0.95 (docs/model.md §5)."""
+    it, i_star, integral, v = battery.initial_state(pack, 0.95)
+    currents = []
+    for _ in range(round(seconds / dt_s)):
+        it, i_star, integral, v, i = battery.battery_step(it, i_star, integral, v, surplus_w, dt_s, *pack.step_args())
+        currents.append(i)
+    return np.array(currents)
+
+
+def test_every_pack_gets_the_studys_cv_loop_gain_and_its_charger_settles():
+    study = battery.load_battery()
+    assert batteries.stable_cv_gains(study.r_ohm) == pytest.approx((study.kp_a_per_v, study.ki_a_per_vs), rel=1e-12)
+    atlantiksolar = batteries.pack_params(records.performance_record("atlantiksolar").battery)
+    packs = [batteries.cell_params(name) for name in batteries.cell_library()] + [atlantiksolar]
+    for pack in packs:
+        assert pack.kp_a_per_v * pack.r_ohm == pytest.approx(study.kp_a_per_v * study.r_ohm, rel=1e-12)
+        assert pack.ki_a_per_vs / pack.kp_a_per_v == pytest.approx(study.ki_a_per_vs / study.kp_a_per_v, rel=1e-12)
+    # The AtlantikSolar pack (83 mΩ cells) in its CV phase at a 200 W surplus: the current settles and
+    # tapers at 1 s and at 0.1 s steps. With the charger the 3S study's pack has per cell (K_p = 82 A/V,
+    # K_p R_b = 2.9) it swung between 0 and the commanded charge at every step.
+    for dt_s in (1.0, 0.1):
+        settled = _cv_currents(atlantiksolar, 200.0, dt_s, 300.0)[round(120.0 / dt_s) :]
+        assert np.all(settled < 0.0) and np.all(settled > -10.0)  # always charging, under the command
+        assert np.max(np.abs(np.diff(settled))) < 0.1 * dt_s  # no swing from step to step [A]
+        assert np.all(np.diff(settled) > -1e-9)  # the charge current only tapers
+    swinging = dataclasses.replace(atlantiksolar, kp_a_per_v=82.11, ki_a_per_vs=3.079)
+    assert np.max(np.abs(np.diff(_cv_currents(swinging, 200.0, 1.0, 300.0)[120:]))) > 1.0
+
+
+def test_a_tremblay_pack_without_cv_gains_takes_the_studys_loop_gain():
+    pack = batteries.TremblayPack(tremblay=batteries.TremblayParams(**{**STUDY, "r_ohm": 0.074}))
+    params = batteries.pack_params(pack)
+    assert params.kp_a_per_v == pytest.approx(8.0) and params.ki_a_per_vs == pytest.approx(0.3)
+    given = batteries.TremblayParams(**{**STUDY, "kp_a_per_v": 5.0, "ki_a_per_vs": 0.1})
+    assert batteries.pack_params(batteries.TremblayPack(tremblay=given)).kp_a_per_v == 5.0
+    assert batteries.pack_params(batteries.TremblayPack(tremblay=given)).ki_a_per_vs == 0.1
 
 
 def test_a_curve_that_never_reaches_its_cut_off_delivers_its_capacity():

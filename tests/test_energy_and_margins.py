@@ -55,8 +55,11 @@ def test_the_pv_energy_is_the_array_output_over_the_flight():
     assert samples.censored[0]
     assert samples.ledger.pv_wh[0] == pytest.approx(sum(power) / 3600.0, rel=5e-4)
     assert samples.ledger.pv_clear_sky_wh[0] == samples.ledger.pv_wh[0]
+    # Twice the area: twice the energy, to the difference between a 3 s block's array output and its
+    # three 1 s blocks' (the cell temperature's curvature), since which steps a run takes depends on
+    # where its net power crosses the limiter's kinks (docs/model.md §6).
     doubled = simulate_runs(request.with_overrides(design={"solar_coverage": 0.6}), 0, 1)
-    assert doubled.ledger.pv_wh[0] == pytest.approx(2.0 * samples.ledger.pv_wh[0], rel=1e-9)
+    assert doubled.ledger.pv_wh[0] == pytest.approx(2.0 * samples.ledger.pv_wh[0], rel=2e-5)
 
 
 def test_clouds_take_energy_and_the_result_says_how_much():

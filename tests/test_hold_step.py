@@ -52,6 +52,37 @@ def test_the_flight_time_after_a_day_at_the_cv_limit_stays_within_a_thousandth_o
     assert not fine.censored.any() and not fast.censored.any()
     np.testing.assert_allclose(fast.flight_time_min, fine.flight_time_min, rtol=1e-3)
     np.testing.assert_allclose(fast.soc.min_soc, fine.soc.min_soc, rtol=1e-3)
+    # Block means alone across the limiter's kinks (the evening, when the lap's surplus swings about
+    # the charger's limit) fly every run longer than the fine kernel; resolving the kinks (docs/model.md
+    # §6, "Steps across a kink") takes most of that optimism away, run by run.
+    block_means = simulate_runs(request, 0, 4, resolve_kinks=False)
+    optimism = block_means.flight_time_min / fine.flight_time_min - 1.0
+    assert np.all(optimism > 3e-4)
+    assert np.all(np.abs(fast.flight_time_min / fine.flight_time_min - 1.0) < 0.5 * optimism)
+
+
+def test_the_kinks_of_the_limiter_and_a_line_across_zero():
+    # docs/model.md §6, "Steps across a kink". The charger's kink P* = max(−i_PI, 0) V / η with
+    # i_PI = −(K_p (V_max − V) + K_i ∫e dt): the 3S string's V_max 12.6 V, η 0.95, K_p 16, K_i 0.6.
+    kink = energy._cv_kink_w.py_func
+    pack = (12.6, 0.95, 16.0, 0.6)
+    assert kink(12.5, 0.0, *pack) == pytest.approx(1.6 * 12.5 / 0.95)  # i_PI = −1.6 A
+    assert kink(12.5, 0.5, *pack) == pytest.approx(1.9 * 12.5 / 0.95)  # and K_i ∫e = 0.3 A more
+    assert kink(12.7, 0.0, *pack) == 0.0  # above V_max the PI asks for no charge
+    # A line from −10 W to +30 W at η 0.9: a quarter of the step draws 5 W / 0.9, the rest stores
+    # 15 W × 0.9, q = 8.7361 W stored: the net power 9.7068 W, less than the 10 W of the mean.
+    across = energy._across_zero_w.py_func
+    q = 0.25 * -5.0 / 0.9 + 0.75 * 15.0 * 0.9
+    assert across(-10.0, 30.0, 0.9) == pytest.approx(q / 0.9) == pytest.approx(9.70679, abs=1e-5)
+    # Symmetric about zero: the mean stores nothing, the line draws 0.25 · 10 (1/0.9 − 0.9) W.
+    assert across(-10.0, 10.0, 0.9) == pytest.approx(0.25 * 10.0 * (0.9 - 1.0 / 0.9) * 0.9)
+    assert across(-10.0, 10.0, 1.0) == pytest.approx(0.0, abs=1e-12)  # no loss: the mean itself
+    # The line's slope per step: central from the last step (1 s) to the next (1 s) over 2 steps;
+    # from a 3 s long step to the next 1 s step over 3 steps; without a next, from the last to the mean.
+    slope = energy._line_slope_w.py_func
+    assert slope(5.0, 0.0, 1, 20.0, 1, 1) == pytest.approx(10.0)
+    assert slope(5.0, 0.0, 3, 30.0, 1, 1) == pytest.approx(10.0)
+    assert slope(5.0, 2.0, 1, 0.0, 0, 1) == pytest.approx(3.0)
 
 
 def test_settled_and_least_net_power():

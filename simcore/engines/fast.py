@@ -24,6 +24,17 @@ or charging with the CV integrator at rest and the PI current below the command 
 takes one ``CLEAR_STEP_S`` step with the block means of that longer step; a run near CV keeps
 ``energy_step_s`` steps (docs/model.md §6, "Long steps clear of CV").
 
+Kinks of the limiter. The battery current is not affine in the net power where the limiter
+changes branch: at zero (discharge i = P/(V η), charge i = P η / V) and, near CV, where the PI
+current takes over from the command. A block mean across such a kink smooths it away — the
+discharging samples' deficit offsets the charging samples' curtailed surplus — and always in the
+optimistic direction. A long step whose net power may cross a kink (within its change from the
+last step) is not taken; a step of ``energy_step_s`` that may cross one gets a net power linear
+through it at its block mean (from the last step's to the next one's): across zero, clear of CV,
+one step of the net power that stores or draws the line's charge (:func:`_across_zero_w`); where
+the charger may act (:func:`_cv_kink_w`), the profile's substeps of the line (docs/model.md §6,
+"Steps across a kink").
+
 Wind. With ``setup.wind`` each run flies, hour by hour, the blend of the wind nodes around its
 wind (:mod:`simcore.engines.wind_inputs`): the nodes' inputs are computed per chunk for all runs and
 each step blends a run's four (or, for a wind every run shares, one pre-blended node), with the
@@ -77,8 +88,10 @@ _NIGHT_CHECK_S = 10.0
 _SECONDS_PER_HOUR = battery.SECONDS_PER_HOUR  # for the ledger's watt-hours (a constant to numba)
 #: Mission time simulated per chunk between progress reports and cancellation checks [s].
 CHUNK_S = 600.0
-#: Chunks whose run-independent inputs are kept per process (:func:`chunk_environment`): a 24 h flight's.
-ENVIRONMENT_MEMO_SIZE = 144
+#: Chunks whose run-independent inputs are kept per process (:func:`chunk_environment`): the longest
+#: flight's (96 h, about 30 MB of 1 s daylight inputs). Fewer, and a flight longer than the memo would
+#: find none of its chunks when it is flown again (they are looked up in the order they were kept).
+ENVIRONMENT_MEMO_SIZE = 576
 #: Columns of the per-run battery table (:attr:`BatchState.battery_args`, one row per run): the fields
 #: of :class:`~simcore.battery.BatteryParams` in declaration order, as
 #: :meth:`~simcore.battery.BatteryParams.step_args` gives them to :func:`~simcore.battery.battery_step`.
@@ -284,6 +297,39 @@ def _clear_of_cv(p_net_w, v_prev_v, integral_vs, v_max_v, eta_charge, kp_a_per_v
 
 
 @_compile
+def _cv_kink_w(v_prev_v, integral_vs, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs):
+    """The net power P* [W] above which the charger's PI current takes over from the commanded current
+    (:func:`~simcore.battery.cccv_current_a`; docs/model.md §6, "Steps across a kink"):
+    P* = max(−i_PI, 0) V / η with i_PI = −(K_p (V_max − V) + K_i ∫e dt); 0 when the PI asks for no
+    charge (the charger then holds 0 A)."""
+    i_pi_a = -(kp_a_per_v * (v_max_v - v_prev_v) + ki_a_per_vs * integral_vs)
+    return max(-i_pi_a, 0.0) * v_prev_v / eta_charge
+
+
+@_compile
+def _line_slope_w(p_net, p_last, n_last, p_next, n_next, n):
+    """The change per energy step [W] of a step's net power taken linear through its ``n`` energy steps:
+    the central difference from the last step's net power (``n_last`` steps long) to the next one's
+    (``n_next`` steps; 0: none, then from the last one to this one's block mean ``p_net``)."""
+    to_last = 0.5 * (n_last + n)
+    if n_next > 0:
+        return (p_next - p_last) / (to_last + 0.5 * (n + n_next))
+    return (p_net - p_last) / to_last
+
+
+@_compile
+def _across_zero_w(p_low_w, p_high_w, eta_charge):
+    """The net power [W] whose one step stores or draws the charge of a net power running linearly from
+    ``p_low_w`` < 0 to ``p_high_w`` > 0 through the step, the command passing the limiter unchanged
+    (docs/model.md §6, "Steps across a kink"): the discharging share f = −P_low / (P_high − P_low)
+    draws (P_low / 2) / η, the rest stores (P_high / 2) η; their sum q is stored (q > 0, the net power
+    q / η) or drawn (the net power q η)."""
+    f = -p_low_w / (p_high_w - p_low_w)
+    q = f * 0.5 * p_low_w / eta_charge + (1.0 - f) * 0.5 * p_high_w * eta_charge
+    return q / eta_charge if q > 0.0 else q * eta_charge
+
+
+@_compile
 def _step_inputs(k, r, f_dni, f_dhi, t_air, airspeed, p_prop, blend):
     """(f_dni, f_dhi, T_air, V, P_P) of run ``r`` in step ``k``: the profile's, or in wind its nodes' blend.
 
@@ -405,7 +451,8 @@ def _advance(
     k_dni, k_dhi, cloud_step_s, off_b, off_d,
     eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, batt, soc_min,
     it, istar, integ, volt, soc, flight_time,
-    record_slot, soc_bins, min_soc, min_soc_t, full_t, full_soc, n_bins, ledger, blend=None, blend_long=None,
+    record_slot, soc_bins, min_soc, min_soc_t, full_t, full_soc, n_bins, ledger, n_fine=1, blend=None,
+    blend_long=None,
 ):  # fmt: skip
     """The per-run recursion of :func:`advance`, parallel over runs (docs/model.md §4.1, §4.2, §5, §6, §7).
 
@@ -417,7 +464,12 @@ def _advance(
 
     The ``*_long`` inputs are the means over ``n_long`` steps (0: none). At a step index that is a
     multiple of ``n_long`` a run takes one long step of ``n_long · dt_s`` instead of ``n_long`` steps
-    when the charger's CV limit cannot act in it (:func:`_clear_of_cv`); otherwise steps of ``dt_s``.
+    when the charger's CV limit cannot act in it (:func:`_clear_of_cv`) and its net power, within its
+    change from the last step, crosses no kink of the limiter (zero, :func:`_cv_kink_w`); otherwise
+    steps of ``dt_s``. A step of ``dt_s`` whose net power, linear through it from the last step's to
+    the next one's, crosses zero clear of CV takes the net power of :func:`_across_zero_w`; one that
+    may meet the charger is taken as ``n_fine`` substeps of the line (``n_fine`` 1: no kink is
+    resolved, the block means alone).
     The ``*_hold`` inputs are the means over ``n_hold`` steps (0: none) and ``bounds`` their least-power
     bounds (:func:`hold_bounds`): in still air, at a step index that is a multiple of ``n_hold``, a
     settled pack (:func:`_settled`) whose least net power in the block charges it beyond the settled
@@ -440,6 +492,9 @@ def _advance(
         gain_1 = _filter_gain(1 * dt_s, t_filter_s)
         gain_long = _filter_gain(max(n_long, 1) * dt_s, t_filter_s)
         gain_hold = _filter_gain(max(n_hold, 1) * dt_s, t_filter_s)
+        gain_fine = _filter_gain(dt_s / n_fine, t_filter_s)
+        # The net power of the last step taken and its length in steps (0: none yet in this chunk).
+        p_last, n_last = 0.0, 0
         k = 0
         while k < n_steps:
             if blend is not None:
@@ -449,7 +504,7 @@ def _advance(
                     break
             n = 1
             hold = False
-            p_net, p_solar, p_clear, p_load, sun_up = 0.0, 0.0, 0.0, 0.0, False
+            p_net, p_solar, p_clear, p_load, sun_up, p_step = 0.0, 0.0, 0.0, 0.0, False, 0.0
             if blend is None and n_hold > 1 and k % n_hold == 0:
                 if _settled(
                     it_r, istar_r, integ_r, v_r, capacity_ah, e0_v, k_v_per_ah, a_v, b_per_ah, r_ohm,
@@ -475,8 +530,14 @@ def _advance(
                     airspeed_long, p_prop_long, k_dni, k_dhi, cloud_step_s, off_b, off_d,
                     eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, blend_long,
                 )  # fmt: skip
-                if _clear_of_cv(p_net, v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs):
-                    n = n_long
+                # Taken when clear of CV and its net power, within its change from the last step, crosses no kink.
+                reach = abs(p_net - p_last) if n_last > 0 and n_fine > 1 else 0.0
+                p_star = _cv_kink_w(v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs)
+                low, high = p_net - reach, p_net + reach
+                if _clear_of_cv(p_net, v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs) and (
+                    high <= 0.0 or not (low < 0.0 or low < p_star < high)
+                ):
+                    n, p_step = n_long, p_net
                     p_load, sun_up = p_load_long, dhi_long[kl] > 0.0
             if not hold and n == 1:
                 p_net, p_solar, p_clear, p_load = _run_net_power_w(
@@ -484,18 +545,56 @@ def _advance(
                     off_b, off_d, eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, blend,
                 )  # fmt: skip
                 sun_up = dhi[k] > 0.0
+                p_step = p_net
+            # A step of dt_s across a kink: its net power linear through it, from the last step's to
+            # the next one's (docs/model.md §6, "Steps across a kink").
+            slope = 0.0
+            if n == 1 and not hold and n_last > 0 and n_fine > 1:
+                reach = abs(p_net - p_last)
+                p_star = _cv_kink_w(v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs)
+                if p_net + reach > 0.0 and (p_net - reach < 0.0 or p_net - reach < p_star < p_net + reach):
+                    n_next = 1 if k + 1 < n_steps else 0
+                    p_next = 0.0
+                    if n_next:
+                        p_next = _run_net_power_w(
+                            k + 1, r, t_mid_s, f_dni, f_dhi, dni, dhi, t_air, airspeed, p_prop, k_dni, k_dhi,
+                            cloud_step_s, off_b, off_d, eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b,
+                            mppt_c, p_sub, blend,
+                        )[0]  # fmt: skip
+                    line = _line_slope_w(p_net, p_last, n_last, p_next, n_next, 1)
+                    half = 0.5 * abs(line)
+                    clear = _clear_of_cv(p_net + half, v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs)
+                    if p_net + half > 0.0 and (
+                        p_net - half < p_star < p_net + half or (p_net - half < 0.0 and not clear)
+                    ):
+                        slope = line  # the charger may act within it: substeps of the line
+                    elif p_net - half < 0.0 < p_net + half:
+                        p_step = _across_zero_w(p_net - half, p_net + half, eta_charge)
+            p_last, n_last = p_net, n
             if hold:
                 # The charger curtails the whole surplus: no current, the filter relaxes exactly (§5).
                 i_r = 0.0
                 istar_r = _filtered_current_with_gain(istar_r, 0.0, gain_hold, t_filter_s)
                 v_r = _terminal_voltage_v(it_r, istar_r, 0.0, e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm)
+                p_battery = 0.0
+            elif slope != 0.0:
+                # n_fine substeps of the net power, linear through the step at its block mean.
+                p_battery = 0.0
+                for j in range(n_fine):
+                    it_r, istar_r, integ_r, v_r, i_r = _battery_step(
+                        it_r, istar_r, integ_r, v_r, p_net + slope * ((j + 0.5) / n_fine - 0.5), dt_s / n_fine,
+                        capacity_ah, e0_v, k_v_per_ah, a_v, b_per_ah, r_ohm,
+                        v_max_v, eta_charge, t_filter_s, ageing, kp_a_per_v, ki_a_per_vs, gain_fine,
+                    )  # fmt: skip
+                    p_battery += v_r * i_r / n_fine
             else:
                 it_r, istar_r, integ_r, v_r, i_r = _battery_step(
-                    it_r, istar_r, integ_r, v_r, p_net, n * dt_s,
+                    it_r, istar_r, integ_r, v_r, p_step, n * dt_s,
                     capacity_ah, e0_v, k_v_per_ah, a_v, b_per_ah, r_ohm,
                     v_max_v, eta_charge, t_filter_s, ageing, kp_a_per_v, ki_a_per_vs,
                     gain_1 if n == 1 else gain_long,
                 )  # fmt: skip
+                p_battery = v_r * i_r
             soc_new = _state_of_charge(it_r, capacity_ah, ageing)
             if soc_new <= soc_min:
                 frac = (soc_r - soc_min) / (soc_r - soc_new) if soc_r > soc_new else 1.0
@@ -505,7 +604,7 @@ def _advance(
                 soc_r = soc_new
                 break
             _keep_ledger(
-                ledger, r, n * dt_s, p_solar, p_clear, p_load, v_r * i_r, sun_up, p_net >= 0.0, it_r,
+                ledger, r, n * dt_s, p_solar, p_clear, p_load, p_battery, sun_up, p_net >= 0.0, it_r,
                 soc_new >= full_soc, (1.0 - soc_min) * capacity_ah * ageing,
                 e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm,
             )  # fmt: skip
@@ -665,6 +764,7 @@ def advance(
     night_step_s: float | None = NIGHT_STEP_S,
     clear_step_s: float | None = CLEAR_STEP_S,
     hold_step_s: float | None = HOLD_STEP_S,
+    resolve_kinks: bool = True,
 ) -> int:
     """Advance every still-flying run of ``state`` from ``t_start_s`` to ``t_stop_s`` in place.
 
@@ -673,7 +773,8 @@ def advance(
     the step of a run clear of the CV limit in daylight (:func:`_clear_of_cv`), used when it is a
     multiple of ``energy_step_s`` that divides a minute; ``hold_step_s`` (None: never) is the step of a
     settled pack whose charger curtails the whole surplus (:func:`_settled`), in still air, on the same
-    conditions. Returns the first whole minute ending in
+    conditions. ``resolve_kinks`` (False: the block means alone, as before) takes the steps whose net power
+    crosses a kink of the limiter as described in the module docstring. Returns the first whole minute ending in
     the chunk; ``state.soc_bins`` then holds the SOC bins of that minute and the following.
     """
     dt_profile = setup.profile.dt_s
@@ -737,7 +838,7 @@ def advance(
         state.extracted_ah, state.filtered_current_a, state.cv_integral_vs, state.voltage_v, state.soc,
         state.flight_time_s,
         record_slot, state.soc_bins, state.min_soc, state.min_soc_t_s, state.full_charge_t_s,
-        soc_trace.FULL_CHARGE_SOC, soc_trace.N_SOC_BINS, state.ledger, blend, blend_long,
+        soc_trace.FULL_CHARGE_SOC, soc_trace.N_SOC_BINS, state.ledger, n_sub if resolve_kinks else 1, blend, blend_long,
     )  # fmt: skip
     return first_minute
 

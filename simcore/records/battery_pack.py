@@ -17,8 +17,9 @@ of a datasheet's constant-current discharge curve, so a fit passes through its p
 - **Tremblay parameters** given are taken as they are, once they pass the plausibility checks of
   :class:`TremblayParams`.
 
-Every cell's CV charger is the study's (``li_ion_3s.toml``) per cell, scaled to the cell's capacity
-as parallel strings scale it, so the CV loop keeps its dynamics in C-rate terms.
+Every cell's CV charger has the study's loop gain (``li_ion_3s.toml``): K_p R_b of the study's
+pack, and its K_i / K_p (:func:`stable_cv_gains`), so that the charger's one-step mode is the study's
+stable one whatever the cell's resistance; series and parallel scaling keep K_p R_b as it is.
 """
 
 from __future__ import annotations
@@ -44,8 +45,6 @@ from scipy import integrate, optimize
 from simcore.battery import BatteryParams, load_battery, terminal_voltage_v
 from simcore.data import DATA_DIR
 
-#: Cells in series of the study's reference string (``li_ion_3s.toml``), whose charger each cell sees.
-_REFERENCE_SERIES = 3
 #: A chemistry's cell voltage, by which a generic pack's nominal voltage counts its cells in series [V].
 CELL_NOMINAL_V = {"li-ion": 3.6, "lipo": 3.7, "lifepo4": 3.2}
 #: The library cell whose curve a generic pack of each chemistry takes (LiPo cells discharge like
@@ -98,12 +97,13 @@ def check_specific_energy(energy_wh: float, mass_kg: float, what: str) -> None:
 
 
 class TremblayParams(_Spec):
-    """The model's own parameters (docs/model.md §5); charger and filter default to the study's.
+    """The model's own parameters (docs/model.md §5); filter and charger's loop default to the study's.
 
     Refused as physically absurd: an exponential zone, a polarisation at half charge or a 1 C
     resistive drop of half the constant voltage E₀ or more; an exponential zone longer than the
     pack (B Q < 1) or shorter than a thousandth of it; a CV limit more than 25 % from the full
-    pack's rest voltage E₀ + A.
+    pack's rest voltage E₀ + A; a CV gain K_p with K_p R_b ≥ 1, whose one-step mode would not decay
+    (the charger would swing between its limits, :func:`stable_cv_gains`).
     """
 
     capacity_ah: float = Field(gt=0.0, le=10_000.0)
@@ -116,8 +116,12 @@ class TremblayParams(_Spec):
     eta_charge: float = Field(0.95, gt=0.0, le=1.0)
     t_filter_s: float = Field(30.0, ge=0.0, le=3600.0)
     ageing: float = Field(1.0, gt=0.0, le=1.0)
-    kp_a_per_v: float = Field(16.0, ge=0.0, le=1e6)
-    ki_a_per_vs: float = Field(0.6, ge=0.0, le=1e6)
+    kp_a_per_v: float | None = Field(
+        None, ge=0.0, le=1e6, description="CV proportional gain K_p [A/V]; default the study's loop gain over r_ohm"
+    )
+    ki_a_per_vs: float | None = Field(
+        None, ge=0.0, le=1e6, description="CV integral gain K_i [A/(V s)]; default K_p times the study's K_i / K_p"
+    )
 
     @model_validator(mode="after")
     def _plausible(self) -> TremblayParams:
@@ -143,11 +147,23 @@ class TremblayParams(_Spec):
                 f"v_max_v ({self.v_max_v:g} V) is more than 25 % from the full pack's rest voltage "
                 f"e0_v + a_v = {self.e0_v + self.a_v:.4g} V",
             ),
+            (
+                self.kp_a_per_v is None or self.kp_a_per_v * self.r_ohm < 1.0,
+                f"kp_a_per_v · r_ohm = {(self.kp_a_per_v or 0.0) * self.r_ohm:.4g}: the CV controller's one-step "
+                f"loop gain must stay below 1, or the charger swings between its limits (the study's is "
+                f"{_study_cv_loop_gain():.3g}; leave kp_a_per_v out to take it)",
+            ),
         )
         for ok, message in checks:
             if not ok:
                 raise _error(message)
         return self
+
+    def params(self) -> BatteryParams:
+        """These parameters as the engines take them, the CV gains not given from :func:`stable_cv_gains`."""
+        kp = stable_cv_gains(self.r_ohm)[0] if self.kp_a_per_v is None else self.kp_a_per_v
+        ki = kp * _study_ki_over_kp() if self.ki_a_per_vs is None else self.ki_a_per_vs
+        return BatteryParams(**{**self.model_dump(), "kp_a_per_v": kp, "ki_a_per_vs": ki})
 
 
 class TremblayPack(_Spec):
@@ -326,15 +342,40 @@ def cell_points(name: str) -> DatasheetPoints:
 
 @cache
 def cell_params(name: str) -> BatteryParams:
-    """One library cell: the fit of its points, with the study's charger per cell scaled to its capacity."""
-    fitted = fit_tremblay(cell_points(name))
+    """One library cell: the fit of its points, with a charger of the study's loop gain (:func:`stable_cv_gains`)."""
+    return fit_tremblay(cell_points(name)).params()
+
+
+@cache
+def _study_cv_loop_gain() -> float:
+    """K_p R_b of the study's pack (``li_ion_3s.toml``): 16 A/V × 0.037 Ω = 0.592."""
     study = load_battery()
-    per_cell = _REFERENCE_SERIES * fitted.capacity_ah / study.capacity_ah
-    return BatteryParams(
-        **fitted.model_dump(exclude={"kp_a_per_v", "ki_a_per_vs"}),
-        kp_a_per_v=study.kp_a_per_v * per_cell,
-        ki_a_per_vs=study.ki_a_per_vs * per_cell,
-    )
+    return study.kp_a_per_v * study.r_ohm
+
+
+@cache
+def _study_ki_over_kp() -> float:
+    """K_i / K_p of the study's charger [s-1]: 0.6 / 16."""
+    study = load_battery()
+    return study.ki_a_per_vs / study.kp_a_per_v
+
+
+def stable_cv_gains(r_ohm: float) -> tuple[float, float]:
+    """The CV gains (K_p [A/V], K_i [A/(V s)]) of a pack of internal resistance ``r_ohm`` (docs/model.md §5,
+    "Battery packs of aircraft records").
+
+    The charger sees the terminal voltage of the previous step (the one-step lag), so the PI current
+    of a step moves the next step's voltage by −R_b i: the loop's one-step mode is z ≈ −K_p R_b, and
+    at K_p R_b ≥ 1 it does not decay — the current swings between 0 and the commanded charge at every
+    step, whatever the step size. The study tuned its pack's gains to K_p R_b = 0.592 (|z| ≤ 0.67 with
+    the polarisation, docs/model.md §5); a pack of another resistance gets the same loop gain,
+    K_p = 0.592 / R_b, and the study's K_i / K_p. Without resistance (R_b = 0) the study's gains.
+    """
+    study = load_battery()
+    if r_ohm <= 0.0:
+        return study.kp_a_per_v, study.ki_a_per_vs
+    kp = _study_cv_loop_gain() / r_ohm
+    return kp, kp * _study_ki_over_kp()
 
 
 def usable_energy_wh(params: BatteryParams, cutoff_voltage_v: float, rate_c: float = NOMINAL_RATE_C) -> float:
@@ -398,7 +439,7 @@ def generic_pack(spec: GenericPack) -> BatteryParams:
 def pack_params(spec: BatterySpec) -> BatteryParams:
     """The :class:`~simcore.battery.BatteryParams` of a record's ``battery`` block."""
     if isinstance(spec, TremblayPack):
-        return BatteryParams(**spec.tremblay.model_dump())
+        return spec.tremblay.params()
     if isinstance(spec, CellPack):
         return cell_pack(spec)
     return generic_pack(spec)

@@ -43,7 +43,10 @@ def fit(args: argparse.Namespace) -> int:
         f"(full {full:+.3f}, exponential {exponential:+.3f}, nominal {nominal:+.3f})",
         file=sys.stderr,
     )
-    print(json.dumps({"tremblay": params.model_dump()}, indent=2))
+    # The charger's gains as the engines take them (the study's loop gain for this resistance).
+    gains = params.params()
+    block = {**params.model_dump(), "kp_a_per_v": gains.kp_a_per_v, "ki_a_per_vs": gains.ki_a_per_vs}
+    print(json.dumps({"tremblay": block}, indent=2))
     return 0
 
 
