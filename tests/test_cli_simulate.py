@@ -51,6 +51,7 @@ def run(monkeypatch: pytest.MonkeyPatch):
     return run
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_json_output_equals_the_library_result():
     proc = subprocess.run(
         [*SORTIE, "simulate", "-", "--json"], input=json.dumps(QUICK), capture_output=True, text=True, timeout=300

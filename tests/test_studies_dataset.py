@@ -91,6 +91,7 @@ def test_cases_fly_their_factor_values_and_a_row_reruns_exactly() -> None:
         assert output(again) == columns[name][i], name
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_a_data_set_is_the_same_however_its_units_are_split() -> None:
     whole = run_job("dataset", study(), UnitLimits(shard_runs=1000))
     assert len(registry()["dataset"].units(study(), UnitLimits(shard_runs=1000))) == 1
@@ -160,6 +161,7 @@ def test_ishigami_indices_through_the_study_estimator() -> None:
     assert found["ranking"] == [paths[0], paths[1], paths[2]]
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_a_factor_the_mission_ignores_gets_no_variance() -> None:
     # The lawnmower's spacing is not flown by the diamond pattern: its indices are 0; coverage matters.
     factors = {

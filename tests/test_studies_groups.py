@@ -65,6 +65,7 @@ def test_unknown_group_is_named_in_the_error():
         group_cases("sunny-day")
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_a_group_split_across_two_processes_equals_one_process():
     # high-coverage holds both kinds of work: yearly scans (days) and Monte Carlo batches (runs).
     # Flights end at 1 h here (censored), which keeps the many-hour flights of α_S = 0.6 short.
@@ -140,6 +141,7 @@ def test_groups_are_one_registry_in_the_order_of_the_model():
     assert all(group.description for group in GROUPS.values())
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_every_group_answers_with_its_figures_data():
     for name in GROUP_NAMES:
         if name in ("high-coverage",):

@@ -48,6 +48,7 @@ def _figures(report) -> dict[str, dict]:
     return {fid: json.loads(body) for fid, body in FIGURE.findall(page)}
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_report_has_every_figure_with_data(report):
     figures = _figures(report)
     assert set(figures) == EXPECTED_FIGURES
@@ -83,6 +84,7 @@ def test_report_needs_no_network_and_has_the_headline_table(report):
     assert summary["simulations"] > 0 and summary["headline"]
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_json_and_csv_per_group(report, capsys):
     for name in GROUP_NAMES:
         answer = json.loads((report / f"{name}.json").read_text())

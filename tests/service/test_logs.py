@@ -50,6 +50,7 @@ def test_json_lines_are_one_object_per_record(capsys: pytest.CaptureFixture[str]
     assert "RuntimeError: boom" in second["exception"]
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_a_worker_process_logs_json_lines_with_its_job_unit_and_attempt(tmp_path: Path) -> None:
     settings = make_settings(f"sqlite:///{tmp_path / 'sortie.db'}", log_format="json", shard_runs=4)
     engine = create_db_engine(settings)

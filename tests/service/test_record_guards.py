@@ -82,6 +82,7 @@ def _names_the_polar_of_the_aircraft(response: httpx.Response) -> bool:
     )
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 @pytest.mark.timeout(180)
 def test_absurd_records_and_patterns_are_422_and_the_server_keeps_answering(database_url: str, tmp_path: Path):
     settings = make_settings(database_url, workers=0)

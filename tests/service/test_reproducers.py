@@ -202,6 +202,7 @@ def test_a_cursor_this_api_wrote_still_pages(client: TestClient) -> None:
     assert sorted(m["id"] for m in first["items"] + rest["items"]) == sorted(ids)
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_invalid_dates_exit_2_from_the_cli() -> None:
     for body in ('{"date": "9999-12-31", "start_time_lst": "23:59"}', '{"required_duration_min": NaN}'):
         proc = subprocess.run(
@@ -251,6 +252,7 @@ def _http(sock: socket.socket, method: str, path: str, body: str = "") -> tuple[
     return int(status_line.split()[1]), headers, rest
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 def test_refusals_keep_the_connection_alive(tmp_path: Path) -> None:
     settings = make_settings(f"sqlite:///{tmp_path / 'sortie.db'}", migrate_on_start=True)
     port = free_port()

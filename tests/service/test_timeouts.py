@@ -27,6 +27,7 @@ from tests.service.conftest import free_port, make_settings, small_request, star
 from tests.service.test_aircraft_records import RECORD as HAWK
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 @pytest.mark.postgres
 def test_a_held_lock_answers_503_within_the_timeout_and_healthz_at_once(postgres_url: str, tmp_path: Path) -> None:
     settings = make_settings(postgres_url, workers=0, db_lock_timeout_s=0.5, db_statement_timeout_s=2.0)
@@ -103,6 +104,7 @@ def test_a_locked_sqlite_database_answers_503_with_retry_after(tmp_path: Path) -
 NAMING_HAWK = {"design": {"aircraft": "hawk-2"}, "clouds": {"enabled": False}, "monte_carlo": {"runs": 2}}
 
 
+@pytest.mark.slow  # several seconds (processes, a server, a study): make test, not test-fast
 @pytest.mark.postgres
 def test_a_locked_records_table_answers_503_and_healthz_at_once(postgres_url: str, tmp_path: Path) -> None:
     from app.models import ANONYMOUS
