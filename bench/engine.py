@@ -110,6 +110,13 @@ def kernel_ns_per_run_second(request: MissionRequest, runs: int, repeat: int) ->
     return best
 
 
+def _flight_rel_diff(samples, fine, landed: np.ndarray, signed: bool = False) -> np.ndarray:
+    """The flight times of the ``landed`` runs of ``samples`` relative to those of ``fine``, less 1 (absolute
+    unless ``signed``)."""
+    diff = (samples.flight_time_min - fine.flight_time_min)[landed] / fine.flight_time_min[landed]
+    return diff if signed else np.abs(diff)
+
+
 def long_case(reference_runs: int, repeat: int) -> dict:
     """Figures of the 28 h case (module docstring)."""
     request = MissionRequest.model_validate(LONG_REQUEST)
@@ -122,13 +129,10 @@ def long_case(reference_runs: int, repeat: int) -> dict:
     no_clear_s = _timed_s(request, n, clear_step_s=None)
     fine = simulate_runs(request, 0, reference_runs, energy_step_s=0.1, night_step_s=None, clear_step_s=None)
     landed = ~fine.censored
-
-    def rel_diff(samples):
-        return np.abs(samples.flight_time_min - fine.flight_time_min)[landed] / fine.flight_time_min[landed]
-
-    rel = rel_diff(simulate_runs(request, 0, reference_runs))
-    rel_no_clear = rel_diff(simulate_runs(request, 0, reference_runs, clear_step_s=None))
-    rel_block_means = rel_diff(simulate_runs(request, 0, reference_runs, resolve_kinks=False))
+    rel, rel_no_clear, rel_block_means = (
+        _flight_rel_diff(simulate_runs(request, 0, reference_runs, **steps), fine, landed)
+        for steps in ({}, {"clear_step_s": None}, {"resolve_kinks": False})
+    )
     block_means_s = _timed_s(request, n, resolve_kinks=False)
     return {
         "long_request": "15 July 15:00 LST, 28 h, moderate clouds, 70 % coverage, 90 Ah at SOC 0.9",
@@ -164,12 +168,8 @@ def cv_case(reference_runs: int, repeat: int) -> dict:
     fast = simulate_runs(landing, 0, reference_runs)
     block_means = simulate_runs(landing, 0, reference_runs, resolve_kinks=False)
     landed = ~fine.censored & ~fast.censored & ~block_means.censored
-
-    def rel_diff(samples):
-        return np.abs(samples.flight_time_min - fine.flight_time_min)[landed] / fine.flight_time_min[landed]
-
-    rel, rel_block_means = rel_diff(fast), rel_diff(block_means)
-    bias = (fast.flight_time_min - fine.flight_time_min)[landed] / fine.flight_time_min[landed]
+    rel, rel_block_means = (_flight_rel_diff(samples, fine, landed) for samples in (fast, block_means))
+    bias = _flight_rel_diff(fast, fine, landed, signed=True)
     soc_fast, soc_fine, soc_block_means = (
         _soc_every_chunk(request, reference_runs, **steps) for steps in ({}, fine_steps, {"resolve_kinks": False})
     )

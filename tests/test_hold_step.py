@@ -73,7 +73,8 @@ def test_the_kinks_of_the_limiter_and_a_line_across_zero():
     # 15 W × 0.9, q = 8.7361 W stored: the net power 9.7068 W, less than the 10 W of the mean.
     across = energy._across_zero_w.py_func
     q = 0.25 * -5.0 / 0.9 + 0.75 * 15.0 * 0.9
-    assert across(-10.0, 30.0, 0.9) == pytest.approx(q / 0.9) == pytest.approx(9.70679, abs=1e-5)
+    assert q / 0.9 == pytest.approx(9.70679, abs=1e-5)
+    assert across(-10.0, 30.0, 0.9) == pytest.approx(q / 0.9)
     # Symmetric about zero: the mean stores nothing, the line draws 0.25 · 10 (1/0.9 − 0.9) W.
     assert across(-10.0, 10.0, 0.9) == pytest.approx(0.25 * 10.0 * (0.9 - 1.0 / 0.9) * 0.9)
     assert across(-10.0, 10.0, 1.0) == pytest.approx(0.0, abs=1e-12)  # no loss: the mean itself

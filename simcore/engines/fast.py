@@ -307,6 +307,13 @@ def _cv_kink_w(v_prev_v, integral_vs, v_max_v, eta_charge, kp_a_per_v, ki_a_per_
 
 
 @_compile
+def _may_cross_kink(p_low_w, p_high_w, p_star_w):
+    """Whether a net power between ``p_low_w`` and ``p_high_w`` may cross a kink of the limiter: charge
+    in the range, and zero or the charger's kink ``p_star_w`` (:func:`_cv_kink_w`) inside it."""
+    return p_high_w > 0.0 and (p_low_w < 0.0 or p_low_w < p_star_w < p_high_w)
+
+
+@_compile
 def _line_slope_w(p_net, p_last, n_last, p_next, n_next, n):
     """The change per energy step [W] of a step's net power taken linear through its ``n`` energy steps:
     the central difference from the last step's net power (``n_last`` steps long) to the next one's
@@ -533,10 +540,9 @@ def _advance(
                 # Taken when clear of CV and its net power, within its change from the last step, crosses no kink.
                 reach = abs(p_net - p_last) if n_last > 0 and n_fine > 1 else 0.0
                 p_star = _cv_kink_w(v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs)
-                low, high = p_net - reach, p_net + reach
-                if _clear_of_cv(p_net, v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs) and (
-                    high <= 0.0 or not (low < 0.0 or low < p_star < high)
-                ):
+                if _clear_of_cv(
+                    p_net, v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs
+                ) and not _may_cross_kink(p_net - reach, p_net + reach, p_star):  # fmt: skip
                     n, p_step = n_long, p_net
                     p_load, sun_up = p_load_long, dhi_long[kl] > 0.0
             if not hold and n == 1:
@@ -552,7 +558,7 @@ def _advance(
             if n == 1 and not hold and n_last > 0 and n_fine > 1:
                 reach = abs(p_net - p_last)
                 p_star = _cv_kink_w(v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs)
-                if p_net + reach > 0.0 and (p_net - reach < 0.0 or p_net - reach < p_star < p_net + reach):
+                if _may_cross_kink(p_net - reach, p_net + reach, p_star):
                     n_next = 1 if k + 1 < n_steps else 0
                     p_next = 0.0
                     if n_next:
@@ -562,14 +568,14 @@ def _advance(
                             mppt_c, p_sub, blend,
                         )[0]  # fmt: skip
                     line = _line_slope_w(p_net, p_last, n_last, p_next, n_next, 1)
-                    half = 0.5 * abs(line)
-                    clear = _clear_of_cv(p_net + half, v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs)
-                    if p_net + half > 0.0 and (
-                        p_net - half < p_star < p_net + half or (p_net - half < 0.0 and not clear)
-                    ):
-                        slope = line  # the charger may act within it: substeps of the line
-                    elif p_net - half < 0.0 < p_net + half:
-                        p_step = _across_zero_w(p_net - half, p_net + half, eta_charge)
+                    low, high = p_net - 0.5 * abs(line), p_net + 0.5 * abs(line)
+                    if _may_cross_kink(low, high, p_star):
+                        if low < p_star < high or not _clear_of_cv(
+                            high, v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs
+                        ):
+                            slope = line  # the charger may act within it: substeps of the line
+                        else:
+                            p_step = _across_zero_w(low, high, eta_charge)  # across zero alone
             p_last, n_last = p_net, n
             if hold:
                 # The charger curtails the whole surplus: no current, the filter relaxes exactly (§5).
