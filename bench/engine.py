@@ -17,7 +17,8 @@ reference would take minutes a run), the same difference without the long steps 
 throughout, and the speed-up of the long steps clear of CV over 1 s steps in daylight.
 The CV case (``cv_*``, docs/model.md §6, "Hold steps of a settled pack"): 10,000 runs of a 28 h loiter
 of the AtlantikSolar record on a clear day from 10:00 at SOC 0.6, whose pack fills by noon and sits at
-the charger's CV limit for hours: its time, the same without the hold steps (1,000 runs), and the
+the charger's CV limit for hours: its time, the same without the hold steps and without the CV steps
+(``cv_cv_steps_speedup_1k``: 1 s steps through the CV taper; 1,000 runs each), and the
 largest flight-time and SOC differences from the 0.1 s kernel (SOC_min 0.47 for the flight times, so
 that the runs land before dawn; the SOC every 600 s), the same with the block means alone (``*_block_means``:
 steps across a kink of the limiter not resolved, docs/model.md §6, "Steps across a kink") and what
@@ -162,6 +163,7 @@ def cv_case(reference_runs: int, repeat: int) -> dict:
     n = 1000
     hold_s = _timed_s(request, n)
     no_hold_s = _timed_s(request, n, hold_step_s=None)
+    no_cv_s = _timed_s(request, n, cv_steps=False)
     fine_steps = {"energy_step_s": 0.1, "night_step_s": None, "clear_step_s": None, "hold_step_s": None}
     landing = MissionRequest.model_validate({**CV_REQUEST, "mission": {**CV_REQUEST["mission"], "min_soc": 0.47}})
     fine = simulate_runs(landing, 0, reference_runs, **fine_steps)
@@ -182,6 +184,7 @@ def cv_case(reference_runs: int, repeat: int) -> dict:
         "cv_median_flight_time_min": result.flight_time_min.median,
         "cv_hold_step_s": energy.HOLD_STEP_S,
         "cv_hold_step_speedup_1k": round(no_hold_s / hold_s, 2),
+        "cv_cv_steps_speedup_1k": round(no_cv_s / hold_s, 2),
         "cv_reference_runs": reference_runs,
         "cv_flight_time_rel_diff_max": float(rel.max()) if rel.size else None,
         "cv_flight_time_rel_diff_signed_mean": float(bias.mean()) if rel.size else None,

@@ -405,6 +405,108 @@ def battery_step_with_gain(
     return it_ah, i_star_a, integral_vs, v_term_v, i_a
 
 
+@register_jitable
+def cv_loop_current_a(
+    it_ah: float,
+    i_star_a: float,
+    integral_vs: float,
+    e0_v: float,
+    k_v_per_ah: float,
+    capacity_ah: float,
+    a_v: float,
+    b_per_ah: float,
+    r_ohm: float,
+    v_max_v: float,
+    kp_a_per_v: float,
+    ki_a_per_vs: float,
+) -> tuple[float, float]:
+    """The current of the CV charger's PI with its loop closed, and the voltage it gives [A], [V].
+
+    docs/model.md §6, "CV steps". With the PI in control, i = −(K_p (V_max − V) + K_i ∫e dt) and
+    V = E − R_b i, E the terminal voltage at zero current (:func:`terminal_voltage_v`). Without the
+    one-step lag of :func:`battery_step` the loop is algebraic:
+    i = −(K_p (V_max − E) + K_i ∫e dt) / (1 + K_p R_b). The lagged loop of the energy steps has the
+    same fixed point; its one-step mode z = −K_p R_b decays within a few steps.
+    """
+    e_v = terminal_voltage_v(it_ah, i_star_a, 0.0, e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm)
+    i_a = -(kp_a_per_v * (v_max_v - e_v) + ki_a_per_vs * integral_vs) / (1.0 + kp_a_per_v * r_ohm)
+    return i_a, e_v - r_ohm * i_a
+
+
+@register_jitable
+def _cv_rates(
+    it_ah, i_star_a, integral_vs, e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm, v_max_v, t_filter_s,
+    kp_a_per_v, ki_a_per_vs,
+):  # fmt: skip
+    """d(it)/dt [Ah s-1], di*/dt [A s-1] and d(∫e dt)/dt [V] of the closed CV loop (:func:`cv_loop_current_a`)."""
+    i_a, v_v = cv_loop_current_a(
+        it_ah, i_star_a, integral_vs, e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm, v_max_v, kp_a_per_v,
+        ki_a_per_vs,
+    )  # fmt: skip
+    return i_a / SECONDS_PER_HOUR, (i_a - i_star_a) / t_filter_s, v_max_v - v_v
+
+
+@register_jitable
+def cv_substeps(
+    dt_s: float, k_v_per_ah: float, r_ohm: float, t_filter_s: float, kp_a_per_v: float, ki_a_per_vs: float
+) -> int:
+    """The Runge–Kutta substeps of a CV step of ``dt_s`` (:func:`cv_step`): each at most the inverse of
+    a bound of the closed loop's fastest rate (docs/model.md §6, "CV steps"), 2 at least; 0 without a
+    current filter (T = 0: i* = i, the loop has no state of its own to integrate).
+
+    The rate bound is the sum of the filter's, (1 + K_p c / (1 + K_p R_b)) / T with c = K Q / (0.1 Q)
+    the largest charge-branch polarisation, and the integrator's, K_i R_b / (1 + K_p R_b).
+    """
+    if t_filter_s <= 0.0:
+        return 0
+    loop = 1.0 + kp_a_per_v * r_ohm
+    c_ohm = k_v_per_ah / CHARGE_POLARISATION_OFFSET
+    rate = (1.0 + kp_a_per_v * c_ohm / loop) / t_filter_s + ki_a_per_vs * r_ohm / loop
+    return max(2, int(math.ceil(dt_s * rate)))
+
+
+@register_jitable
+def cv_step(
+    it_ah: float,
+    i_star_a: float,
+    integral_vs: float,
+    dt_s: float,
+    n_sub: int,
+    capacity_ah: float,
+    e0_v: float,
+    k_v_per_ah: float,
+    a_v: float,
+    b_per_ah: float,
+    r_ohm: float,
+    v_max_v: float,
+    t_filter_s: float,
+    kp_a_per_v: float,
+    ki_a_per_vs: float,
+) -> tuple[float, float, float, float, float]:
+    """One step of ``dt_s`` of a pack whose charger's PI is in control throughout (docs/model.md §6,
+    "CV steps"): the closed loop (:func:`cv_loop_current_a`) integrated by the classical fourth-order
+    Runge–Kutta method in ``n_sub`` substeps (:func:`cv_substeps`).
+
+    The state is it, i* and ∫e dt; d(it)/dt = i / 3600, di*/dt = (i − i*) / T, d(∫e dt)/dt = V_max − V.
+    It does not depend on the net power, as long as every instant of the step charges by more than
+    the PI asks for (the caller's test). Returns the state at the end of the step, its terminal
+    voltage and current, as :func:`battery_step` does.
+    """
+    h = dt_s / n_sub
+    pack = (e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm, v_max_v, t_filter_s, kp_a_per_v, ki_a_per_vs)
+    y0, y1, y2 = it_ah, i_star_a, integral_vs
+    for _ in range(n_sub):
+        a0, a1, a2 = _cv_rates(y0, y1, y2, *pack)
+        b0, b1, b2 = _cv_rates(y0 + 0.5 * h * a0, y1 + 0.5 * h * a1, y2 + 0.5 * h * a2, *pack)
+        c0, c1, c2 = _cv_rates(y0 + 0.5 * h * b0, y1 + 0.5 * h * b1, y2 + 0.5 * h * b2, *pack)
+        d0, d1, d2 = _cv_rates(y0 + h * c0, y1 + h * c1, y2 + h * c2, *pack)
+        y0 += h / 6.0 * (a0 + 2.0 * b0 + 2.0 * c0 + d0)
+        y1 += h / 6.0 * (a1 + 2.0 * b1 + 2.0 * c1 + d1)
+        y2 += h / 6.0 * (a2 + 2.0 * b2 + 2.0 * c2 + d2)
+    i_a, v_v = cv_loop_current_a(y0, y1, y2, *pack[:7], kp_a_per_v, ki_a_per_vs)
+    return y0, y1, y2, v_v, i_a
+
+
 def initial_state(params: BatteryParams, soc0: float) -> tuple[float, float, float, float]:
     """State at take-off for :func:`battery_step`: (it₀, i* = 0, ∫e = 0, V₀) with V₀ at rest.
 

@@ -210,6 +210,7 @@ def simulate_runs(
     clear_step_s: float | None = energy.CLEAR_STEP_S,
     hold_step_s: float | None = energy.HOLD_STEP_S,
     resolve_kinks: bool = True,
+    cv_steps: bool = True,
 ) -> RunSamples:
     """Simulate runs ``start … stop − 1`` of the request's batch.
 
@@ -245,7 +246,7 @@ def simulate_runs(
                 t_next = min(t + energy.CHUNK_S, setup.max_duration_s)
                 first_minute = energy.advance(
                     setup, draws, state, t, t_next, energy_step_s, night_step_s, clear_step_s, hold_step_s,
-                    resolve_kinks,
+                    resolve_kinks, cv_steps,
                 )  # fmt: skip
                 block_counts = soc_trace.add_minutes(block_counts, first_minute, state.soc_bins)
                 t = t_next

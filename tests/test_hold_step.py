@@ -109,3 +109,68 @@ def test_settled_and_least_net_power():
     assert energy._least_modifier.py_func(grid, 0, 300.0, 900.0, 600.0) == 0.2
     assert energy._least_modifier.py_func(grid, 0, 1200.0, 1260.0, 600.0) == 0.9
     assert energy._least_modifier.py_func(grid, 0, 0.0, 300.0, 600.0) == pytest.approx(0.6)
+
+
+def _tapering_pack():
+    """The AtlantikSolar pack half-way down its CV taper (state at 11:30 of the loiter, then 60 s of
+    0.1 s steps under a 200 W surplus, so that the loop has settled) and its parameters."""
+    from simcore import battery
+
+    params = setup_for(MissionRequest.model_validate(LOITER)).battery
+    args = params.step_args()
+    state = (1.071, -4.8, 7.994, 25.2118)
+    for _ in range(600):
+        state = battery.battery_step(*state, 200.0, 0.1, *args)[:4]
+    return params, args, state
+
+
+def _steps(state, args, dt_s, duration_s, p_net_w=200.0):
+    from simcore import battery
+
+    for _ in range(int(round(duration_s / dt_s))):
+        state = battery.battery_step(*state, p_net_w, dt_s, *args)[:4]
+    return state
+
+
+def test_a_cv_step_follows_the_fine_steps_of_the_charger_closer_than_one_second_steps():
+    # docs/model.md §6, "CV steps": the closed loop integrated in ten 60 s steps against 6,000 steps of
+    # 0.1 s under a surplus the PI curtails (the state no longer depends on it).
+    from simcore import battery
+
+    params, args, state = _tapering_pack()
+    p = params
+    n_sub = battery.cv_substeps(60.0, p.k_v_per_ah, p.r_ohm, p.t_filter_s, p.kp_a_per_v, p.ki_a_per_vs)
+    loop = 1.0 + p.kp_a_per_v * p.r_ohm  # the bound of the rates, by hand
+    rate = (1.0 + p.kp_a_per_v * 10.0 * p.k_v_per_ah / loop) / p.t_filter_s + p.ki_a_per_vs * p.r_ohm / loop
+    assert n_sub == int(np.ceil(60.0 * rate)) >= 2
+    it, i_star, integral = state[:3]
+    for _ in range(10):
+        it, i_star, integral, v, i = battery.cv_step(
+            it, i_star, integral, 60.0, n_sub, p.capacity_ah, p.e0_v, p.k_v_per_ah, p.a_v, p.b_per_ah, p.r_ohm,
+            p.v_max_v, p.t_filter_s, p.kp_a_per_v, p.ki_a_per_vs,
+        )  # fmt: skip
+    fine = _steps(state, args, 0.1, 600.0)
+    one_second = _steps(state, args, 1.0, 600.0)
+    assert state[0] - fine[0] > 0.4  # it charged 0.4 Ah in the ten minutes
+    assert abs(it - fine[0]) < 3e-5 < abs(one_second[0] - fine[0])
+    assert abs(v - fine[3]) < 1e-4 and -2.0 < i < -1.0  # at V_max, still charging
+    # The same net power in the fine steps at 150 W and 400 W: the PI alone sets the current.
+    assert _steps(state, args, 0.1, 600.0, 150.0) == _steps(state, args, 0.1, 600.0, 400.0) == fine
+
+
+def test_without_a_current_filter_a_pack_takes_no_cv_step():
+    from simcore import battery
+
+    assert battery.cv_substeps(60.0, 0.002, 0.035, 0.0, 16.0, 0.6) == 0
+
+
+def test_cv_steps_change_the_loiter_by_less_than_its_distance_from_the_fine_kernel():
+    request = MissionRequest.model_validate({**LOITER, "mission": {**LOITER["mission"], "min_soc": 0.47}})
+    with_cv = simulate_runs(request, 0, 4)
+    without = simulate_runs(request, 0, 4, cv_steps=False)
+    assert not np.array_equal(with_cv.flight_time_min, without.flight_time_min)  # CV steps are taken
+    np.testing.assert_allclose(with_cv.flight_time_min, without.flight_time_min, rtol=1e-5)
+    # The first full charge falls inside a CV step, its crossing interpolated: within 3 s of the 1 s steps'.
+    full = with_cv.soc.full_charge_t_min
+    assert np.all(np.abs(full - without.soc.full_charge_t_min) < 3.0 / 60.0)
+    assert np.all(np.abs(full * 60.0 - np.round(full * 60.0)) > 1e-6)  # not at a step's end

@@ -78,6 +78,9 @@ CV_GUARD = 0.01
 #: Energy step of a run whose charger curtails the whole surplus (:func:`_curtailed`) [s]: divides a
 #: minute (docs/model.md §6, "Hold steps of a settled pack").
 HOLD_STEP_S = 60.0
+#: How many times the charge the CV loop asks for the least charge commanded in a CV step must be, at
+#: its start and its end (docs/model.md §6, "CV steps") [-].
+CV_STEP_MARGIN = 2.0
 #: Current, as a C-rate, under which a pack at the CV limit counts as settled [h-1]: the filtered
 #: current, the charger's proportional and integral currents each below HOLD_C_RATE · Q.
 HOLD_C_RATE = 1e-4
@@ -166,6 +169,9 @@ _net_power_w = _compile(pv.net_power_w)
 _state_of_charge = _compile(battery.state_of_charge)
 _terminal_voltage_v = _compile(battery.terminal_voltage_v)
 _filtered_current_with_gain = _compile(battery.filtered_current_with_gain)
+_cv_loop_current_a = _compile(battery.cv_loop_current_a)
+_cv_substeps = _compile(battery.cv_substeps)
+_cv_step = _compile(battery.cv_step)
 
 
 @dataclass(frozen=True)
@@ -459,7 +465,7 @@ def _advance(
     eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, batt, soc_min,
     it, istar, integ, volt, soc, flight_time,
     record_slot, soc_bins, min_soc, min_soc_t, full_t, full_soc, n_bins, ledger, n_fine=1, blend=None,
-    blend_long=None,
+    blend_long=None, cv_steps=False,
 ):  # fmt: skip
     """The per-run recursion of :func:`advance`, parallel over runs (docs/model.md §4.1, §4.2, §5, §6, §7).
 
@@ -481,6 +487,9 @@ def _advance(
     bounds (:func:`hold_bounds`): in still air, at a step index that is a multiple of ``n_hold``, a
     settled pack (:func:`_settled`) whose least net power in the block charges it beyond the settled
     current takes one hold step of ``n_hold · dt_s``, in which the charger curtails the whole surplus.
+    A run not settled whose charger's PI is in control at both ends of such a block, asking for at most
+    half the least charge commanded (``CV_STEP_MARGIN``), takes it as one CV step of the closed loop
+    (:func:`~simcore.battery.cv_step`, ``cv_steps``; docs/model.md §6, "CV steps").
 
     In wind, ``blend`` and ``blend_long`` (:func:`_step_inputs`) blend each run's wind nodes, and a
     run whose pattern becomes unflyable lands at its stop time (docs/model.md §4.6.8).
@@ -500,6 +509,12 @@ def _advance(
         gain_long = _filter_gain(max(n_long, 1) * dt_s, t_filter_s)
         gain_hold = _filter_gain(max(n_hold, 1) * dt_s, t_filter_s)
         gain_fine = _filter_gain(dt_s / n_fine, t_filter_s)
+        # Runge-Kutta substeps of a CV step of n_hold steps (0: none; docs/model.md §6, "CV steps").
+        n_cv = 0
+        if cv_steps and n_hold > 1:
+            n_cv = _cv_substeps(n_hold * dt_s, k_v_per_ah, r_ohm, t_filter_s, kp_a_per_v, ki_a_per_vs)
+            if n_cv > n_hold:
+                n_cv = 0
         # The net power of the last step taken and its length in steps (0: none yet in this chunk).
         p_last, n_last = 0.0, 0
         k = 0
@@ -511,26 +526,56 @@ def _advance(
                     break
             n = 1
             hold = False
+            cv = False
+            cv_state = (0.0, 0.0, 0.0, 0.0, 0.0)
             p_net, p_solar, p_clear, p_load, sun_up, p_step = 0.0, 0.0, 0.0, 0.0, False, 0.0
             if blend is None and n_hold > 1 and k % n_hold == 0:
-                if _settled(
+                settled = _settled(
                     it_r, istar_r, integ_r, v_r, capacity_ah, e0_v, k_v_per_ah, a_v, b_per_ah, r_ohm,
                     v_max_v, kp_a_per_v, ki_a_per_vs,
-                ):  # fmt: skip
+                )  # fmt: skip
+                i_cv = 0.0
+                if not settled and n_cv > 0:
+                    # The PI's current with its loop closed: a CV step only where it asks for a charge.
+                    i_cv = min(
+                        _cv_loop_current_a(
+                            it_r, istar_r, integ_r, e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm, v_max_v,
+                            kp_a_per_v, ki_a_per_vs,
+                        )[0],
+                        0.0,
+                    )  # fmt: skip
+                if settled or i_cv < 0.0:
                     kh = k // n_hold
                     t0_s = t_start_s + k * dt_s
                     p_least = _least_net_power_w(
                         kh, r, t0_s, t0_s + n_hold * dt_s, bounds, k_dni, k_dhi, cloud_step_s, off_b, off_d,
                         eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub,
                     )  # fmt: skip
-                    if p_least * eta_charge > 2.0 * HOLD_C_RATE * capacity_ah * v_r:
+                    # The least charge commanded in the block, at the highest voltage the charger may see [A].
+                    i_least = -max(p_least, 0.0) * eta_charge / max(v_r, v_max_v)
+                    if settled:
+                        hold = p_least * eta_charge > 2.0 * HOLD_C_RATE * capacity_ah * v_r
+                    elif i_least < CV_STEP_MARGIN * i_cv:
+                        cv_state = _cv_step(
+                            it_r, istar_r, integ_r, n_hold * dt_s, n_cv, capacity_ah, e0_v, k_v_per_ah, a_v,
+                            b_per_ah, r_ohm, v_max_v, t_filter_s, kp_a_per_v, ki_a_per_vs,
+                        )  # fmt: skip
+                        # The PI stayed in control to the end: charging by at most half the least
+                        # command, its integrator within its range, the pack not full.
+                        cv = (
+                            i_least < CV_STEP_MARGIN * cv_state[4] < 0.0
+                            and cv_state[0] > 0.0
+                            and 0.0 <= ki_a_per_vs * cv_state[2] <= -i_least
+                        )
+                    if hold or cv:
                         p_net, p_solar, p_clear, p_load = _run_net_power_w(
                             kh, r, t_mid_hold, f_dni_hold, f_dhi_hold, dni_hold, dhi_hold, t_air_hold,
                             airspeed_hold, p_prop_hold, k_dni, k_dhi, cloud_step_s, off_b, off_d,
                             eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub,
                         )  # fmt: skip
-                        n, hold, sun_up = n_hold, True, True
-            if not hold and n_long > 1 and k % n_long == 0:
+                        n, sun_up = n_hold, True
+                        hold = not cv
+            if not hold and not cv and n_long > 1 and k % n_long == 0:
                 kl = k // n_long
                 p_net, p_solar, p_clear, p_load_long = _run_net_power_w(
                     kl, r, t_mid_long, f_dni_long, f_dhi_long, dni_long, dhi_long, t_air_long,
@@ -545,7 +590,7 @@ def _advance(
                 ) and not _may_cross_kink(p_net - reach, p_net + reach, p_star):  # fmt: skip
                     n, p_step = n_long, p_net
                     p_load, sun_up = p_load_long, dhi_long[kl] > 0.0
-            if not hold and n == 1:
+            if not hold and not cv and n == 1:
                 p_net, p_solar, p_clear, p_load = _run_net_power_w(
                     k, r, t_mid_s, f_dni, f_dhi, dni, dhi, t_air, airspeed, p_prop, k_dni, k_dhi, cloud_step_s,
                     off_b, off_d, eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, blend,
@@ -555,7 +600,7 @@ def _advance(
             # A step of dt_s across a kink: its net power linear through it, from the last step's to
             # the next one's (docs/model.md §6, "Steps across a kink").
             slope = 0.0
-            if n == 1 and not hold and n_last > 0 and n_fine > 1:
+            if n == 1 and not hold and not cv and n_last > 0 and n_fine > 1:
                 reach = abs(p_net - p_last)
                 p_star = _cv_kink_w(v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs)
                 if _may_cross_kink(p_net - reach, p_net + reach, p_star):
@@ -583,6 +628,10 @@ def _advance(
                 istar_r = _filtered_current_with_gain(istar_r, 0.0, gain_hold, t_filter_s)
                 v_r = _terminal_voltage_v(it_r, istar_r, 0.0, e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm)
                 p_battery = 0.0
+            elif cv:
+                # The PI in control throughout: the closed loop's own step (docs/model.md §6, "CV steps").
+                it_r, istar_r, integ_r, v_r, i_r = cv_state
+                p_battery = v_r * i_r
             elif slope != 0.0:
                 # n_fine substeps of the net power, linear through the step at its block mean.
                 p_battery = 0.0
@@ -609,9 +658,14 @@ def _advance(
                 _keep_ledger(ledger, r, frac * n * dt_s, p_solar, p_clear, p_load, 0.0, sun_up, False, it_r)
                 soc_r = soc_new
                 break
+            # The share of the step at full charge: all or nothing, but for a CV step through it, in which the
+            # SOC rises steadily (the crossing linearly interpolated).
+            full = 1.0 if soc_new >= full_soc else 0.0
+            if cv and soc_r < full_soc <= soc_new:
+                full = (soc_new - full_soc) / (soc_new - soc_r)
             _keep_ledger(
                 ledger, r, n * dt_s, p_solar, p_clear, p_load, p_battery, sun_up, p_net >= 0.0, it_r,
-                soc_new >= full_soc, (1.0 - soc_min) * capacity_ah * ageing,
+                full, (1.0 - soc_min) * capacity_ah * ageing,
                 e0_v, k_v_per_ah, capacity_ah, a_v, b_per_ah, r_ohm,
             )  # fmt: skip
             soc_r = soc_new
@@ -619,7 +673,7 @@ def _advance(
             if soc_r < min_soc[r]:
                 min_soc[r], min_soc_t[r] = soc_r, t_start_s + k * dt_s
             if soc_r >= full_soc and np.isnan(full_t[r]):
-                full_t[r] = t_start_s + k * dt_s
+                full_t[r] = t_start_s + k * dt_s - (full * n * dt_s if full < 1.0 else 0.0)
             if record_slot[k - 1] >= 0:
                 soc_bins[r, record_slot[k - 1]] = min(max(int(soc_r * n_bins), 0), n_bins - 1)
         it[r], istar[r], integ[r], volt[r], soc[r] = it_r, istar_r, integ_r, v_r, soc_r
@@ -628,7 +682,7 @@ def _advance(
 @_compile
 def _keep_ledger(
     ledger, r, dt_s, p_solar, p_clear, p_load, p_battery, sun_up, balanced, it_ah,
-    full=False, it_floor_ah=0.0, e0_v=0.0, k_v_per_ah=0.0, capacity_ah=1.0, a_v=0.0, b_per_ah=0.0, r_ohm=0.0,
+    full=0.0, it_floor_ah=0.0, e0_v=0.0, k_v_per_ah=0.0, capacity_ah=1.0, a_v=0.0, b_per_ah=0.0, r_ohm=0.0,
 ):  # fmt: skip
     """Add one step of run ``r`` to its ledger (docs/model.md §7, "Energy" and "Margins of perpetual flight").
 
@@ -639,7 +693,8 @@ def _keep_ledger(
     ends it with the excess time — the energy left above SOC_min over the night's mean power. That
     energy is the charge left times the settled discharge voltage at its middle and the night's
     mean current (the midpoint rule on the discharge curve). The time at full charge of a day's
-    daylight steps is its charge margin, taken at the first sun-down step after the day.
+    daylight steps (``full``: the share of this step at full charge) is its charge margin, taken at the
+    first sun-down step after the day.
     """
     h = dt_s / _SECONDS_PER_HOUR
     ledger[r, _PV] += p_solar * h
@@ -654,8 +709,7 @@ def _keep_ledger(
         ledger[r, _WAITING] = 1.0
         return
     ledger[r, _DAY_FLOWN] = 1.0
-    if full:
-        ledger[r, _DAY_FULL] += dt_s
+    ledger[r, _DAY_FULL] += full * dt_s
     if ledger[r, _WAITING] > 0.0 and balanced and ledger[r, _NIGHT_WH] > 0.0:
         night_w = ledger[r, _NIGHT_WH] / (ledger[r, _NIGHT_S] / _SECONDS_PER_HOUR)
         left_ah = max(it_floor_ah - it_ah, 0.0)
@@ -771,6 +825,7 @@ def advance(
     clear_step_s: float | None = CLEAR_STEP_S,
     hold_step_s: float | None = HOLD_STEP_S,
     resolve_kinks: bool = True,
+    cv_steps: bool = True,
 ) -> int:
     """Advance every still-flying run of ``state`` from ``t_start_s`` to ``t_stop_s`` in place.
 
@@ -780,8 +835,10 @@ def advance(
     multiple of ``energy_step_s`` that divides a minute; ``hold_step_s`` (None: never) is the step of a
     settled pack whose charger curtails the whole surplus (:func:`_settled`), in still air, on the same
     conditions. ``resolve_kinks`` (False: the block means alone, as before) takes the steps whose net power
-    crosses a kink of the limiter as described in the module docstring. Returns the first whole minute ending in
-    the chunk; ``state.soc_bins`` then holds the SOC bins of that minute and the following.
+    crosses a kink of the limiter as described in the module docstring; ``cv_steps`` (False: none) lets a
+    pack whose charger's PI is in control take a hold step's length as one step of the closed loop.
+    Returns the first whole minute ending in the chunk; ``state.soc_bins`` then holds the SOC bins of that
+    minute and the following.
     """
     dt_profile = setup.profile.dt_s
     n_sub = whole_multiple(energy_step_s, dt_profile)
@@ -845,6 +902,7 @@ def advance(
         state.flight_time_s,
         record_slot, state.soc_bins, state.min_soc, state.min_soc_t_s, state.full_charge_t_s,
         soc_trace.FULL_CHARGE_SOC, soc_trace.N_SOC_BINS, state.ledger, n_sub if resolve_kinks else 1, blend, blend_long,
+        cv_steps,
     )  # fmt: skip
     return first_minute
 
