@@ -41,6 +41,7 @@ def test_stored_constants_reproduce_the_anchors_through_the_public_path():
     assert abs(battery_only.flight_time_min.median - BATTERY_ONLY_MIN) * 60.0 <= 10.0
 
 
+@pytest.mark.slow
 def test_best_start_of_15_june_comes_out_near_11_15():
     # A check of the solar geometry, not a fit: the longest clear-sky flight of that day starts
     # within ±15 min of 11:15 LST.

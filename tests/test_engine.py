@@ -40,6 +40,7 @@ CASES = {
 }
 
 
+@pytest.mark.slow
 def test_fast_engine_at_the_reference_step_equals_the_reference():
     # Same step, same inputs, same functions: the vectorised kernel must reproduce the per-run loop.
     request = CASES["uncertainty"]
@@ -269,6 +270,7 @@ print(json.dumps(out))
 """
 
 
+@pytest.mark.slow
 def test_results_are_bit_identical_on_one_thread_two_threads_and_any_split():
     # docs/model.md §6, "Threads": each run is computed by one thread alone. numba is started with
     # two threads whatever the machine, and SORTIE_THREADS=1 is the default set_threads(None) reads.

@@ -30,6 +30,7 @@ def _soc_trace(request: MissionRequest, runs: int, **steps) -> np.ndarray:
     return np.array(trace)
 
 
+@pytest.mark.slow
 def test_the_soc_trace_of_a_day_at_the_cv_limit_stays_within_a_thousandth_of_the_fine_kernel():
     # The fine kernel (0.1 s, no long steps) equals the reference engine (test_engine.py).
     request = MissionRequest.model_validate(LOITER)

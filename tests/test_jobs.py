@@ -95,6 +95,7 @@ def test_the_queue_knows_no_kind() -> None:
         assert "simcore.jobs.mission" not in imported, path
 
 
+@pytest.mark.slow
 def test_workers_import_no_plotting_and_no_web_stack() -> None:
     web = ("plotly", "fastapi", "starlette", "jinja2", "uvicorn", "matplotlib")
     code = (

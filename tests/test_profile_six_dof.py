@@ -95,6 +95,7 @@ def test_default_request_flies_six_dof(cache):
     assert flight_profile(MissionRequest()) == profile
 
 
+@pytest.mark.slow
 def test_decoupled_energy_matches_the_continuous_flight(cache):
     # 20 minutes: the periodic loop stands in for every lap after the first crossing.
     request = MissionRequest()
@@ -118,6 +119,7 @@ def test_six_dof_and_quasi_steady_agree_on_the_energy(aircraft):
     assert_allclose(six.loop.airspeed_ms, V, atol=0.5)
 
 
+@pytest.mark.slow
 def test_variable_altitude_diamond_climbs_and_descends(aircraft):
     six = prof.six_dof_profile(_inputs(aircraft, variable_altitude_diamond(), "six_dof"))
     altitude = six.loop.altitude_msl_m
@@ -162,6 +164,7 @@ def test_profile_command_rejects_an_invalid_request(tmp_path, capsys):
     assert "mission.diamond.leg_m" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_user_waypoints_with_an_entry_path_and_the_lawnmower_fly_six_dof(aircraft):
     square = from_waypoints([(300, 0), (300, 300), (0, 300), (0, 0)], entry_ne=[(-200.0, 100.0)])
     for trajectory in (square, lawnmower()):
@@ -197,6 +200,7 @@ def test_a_clamp_in_the_trim_and_in_flight_is_reported(aircraft):
     assert [str(w.message) for w in caught] == received
 
 
+@pytest.mark.slow
 def test_propeller_clamps_reach_the_mission_result(cache):
     # In the descents of the variable-altitude diamond the autopilot throttles back until the
     # propeller windmills (C_T, C_P < 0) and, briefly, idles beyond the regression's J range.

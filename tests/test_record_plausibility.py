@@ -296,6 +296,7 @@ def _flight_energy_bound_h(record: PerformanceRecord, request: MissionRequest, f
 
 
 @pytest.mark.timeout(900)
+@pytest.mark.slow
 def test_no_record_that_passes_flies_longer_than_its_energy_allows():
     # Records drawn across the schema's types, absurd ones among them: each that passes flies two
     # runs into the night. Before the plausibility checks, 0.05 W of measured level power or a

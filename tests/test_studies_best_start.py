@@ -13,6 +13,7 @@ JUNE_15 = MissionRequest().with_overrides(date="2026-06-15")
 CLEAR_MEDIAN = JUNE_15.with_overrides(clouds={"enabled": False}, irradiance={"sigma_shift": 0.0})
 
 
+@pytest.mark.slow
 def test_best_start_of_15_june_is_11_15_with_the_anchor_flight():
     # docs/model.md §9: default design, clear sky, median irradiance: the best start of 15 June comes out
     # within ±15 min of 11:15 LST, and its flight is the calibrated 45 min 11 s (± 30 s).
@@ -66,6 +67,7 @@ def test_clear_sky_with_draws_takes_the_median_of_the_runs():
 CLOUDY = JUNE_15.with_overrides(required_duration_min=40.0, monte_carlo={"runs": 200, "seed": 7})
 
 
+@pytest.mark.slow
 def test_with_clouds_the_success_probability_rises_then_falls_monotonically():
     # Starts whose whole flight ends before solar noon (11:36 LST on 15 June) see more sun at every
     # mission time when started later; starts after noon see less. With common random numbers each

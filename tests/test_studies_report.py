@@ -73,6 +73,7 @@ def test_report_has_every_figure_with_data(report):
     assert len(figures["battery-uncertainty-box"]["data"][0]["q1"]) == 6
 
 
+@pytest.mark.slow
 def test_report_needs_no_network_and_has_the_headline_table(report):
     page = (report / "report.html").read_text()
     # no script or stylesheet is fetched: plotly.js is inlined

@@ -45,6 +45,7 @@ def test_still_air_takes_the_path_of_before():
     assert result.pattern.laps_completed.median == laps
 
 
+@pytest.mark.slow
 def test_a_windy_batch_is_the_same_however_it_is_split():
     request = MissionRequest.model_validate(
         {
@@ -142,6 +143,7 @@ def test_gusts_above_the_limit_decide_too():
     assert result.decision == "no-go" and result.decision_reasons[0].code == "gusts_above_limit"
 
 
+@pytest.mark.slow
 def test_an_aircraft_record_without_limits_says_it_was_not_checked():
     request = MissionRequest.model_validate(
         {
@@ -227,6 +229,7 @@ def test_the_hourly_wind_follows_the_forecast():
     assert north < 0.0  # from the north (0–15°): the air moves south
 
 
+@pytest.mark.slow
 def test_atlantiksolars_night_in_wind_and_turbulence_ends_lower_than_in_still_air():
     # docs/validation.md §2: the 28 h flight of 30 June 2015 with a 3.5 m/s west wind at 10 m
     base = {

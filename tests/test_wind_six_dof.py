@@ -86,6 +86,7 @@ def test_the_autopilot_crabs_along_a_leg_in_a_cross_wind():
 
 
 @pytest.mark.parametrize("direction", [0.0, 45.0])
+@pytest.mark.slow
 def test_six_dof_and_quasi_steady_agree_within_2_percent_in_a_wind_of_half_the_airspeed(direction):
     wind = {"speed_ms": 6.2, "direction_deg": direction, "reference_height_m": 100.0}
     base = {

@@ -111,6 +111,7 @@ SERIES_FAULTS = [
 @pytest.mark.parametrize(
     ("change", "field", "message"), [f[1:] for f in SERIES_FAULTS], ids=[f[0] for f in SERIES_FAULTS]
 )
+@pytest.mark.slow
 def test_a_series_the_fit_cannot_read_is_422_saying_where(
     client: TestClient, change: dict, field: str, message: str, tmp_path: Path
 ) -> None:

@@ -88,6 +88,7 @@ class _Lock:
         self._connection.close()
 
 
+@pytest.mark.slow
 def test_worker_waits_out_a_locked_database_at_start_and_while_storing(
     tmp_path: Path, caplog: pytest.LogCaptureFixture
 ) -> None:

@@ -84,6 +84,7 @@ def test_the_sweep_covers_every_operation() -> None:
 
 
 @pytest.mark.parametrize(("method", "path", "mode"), CASES)
+@pytest.mark.slow
 def test_operation_conforms_to_the_openapi_document(
     tmp_path: Path, method: str, path: str, mode: schemathesis.GenerationMode
 ) -> None:

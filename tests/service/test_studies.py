@@ -261,6 +261,7 @@ def test_group_across_two_worker_processes_equals_run_group(database_url: str, e
         ("GET", "/api/v1/studies/{study_id}/figures", "positive"),
     ],
 )
+@pytest.mark.slow
 def test_study_operations_conform_to_the_openapi_document(tmp_path: Path, method: str, path: str, mode: str) -> None:
     import schemathesis
     from hypothesis import HealthCheck, given

@@ -28,6 +28,7 @@ def database_url(tmp_path: Path) -> str:
     return f"sqlite:///{tmp_path / 'sortie.db'}"
 
 
+@pytest.mark.slow
 def test_a_windy_mission_on_the_workers_is_the_in_process_one(client: TestClient, settings: Settings) -> None:
     response = client.post(MISSIONS, json=WINDY)
     assert response.status_code == 202, response.text
