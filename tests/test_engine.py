@@ -153,15 +153,16 @@ np.save(out, montecarlo.simulate_runs(request, 0, request.monte_carlo.runs).flig
 
 @pytest.mark.slow
 def test_results_do_not_depend_on_what_the_kernel_cache_holds(tmp_path):
-    # Three worker-like processes share one numba cache: a plain one, one that first called the
-    # kernel with other array layouts (compiling, and caching, other specialisations of it and its
-    # callees), and a plain one again. All three must give the same bits. Under fastmath (fused
-    # multiply-adds, reassociation) LLVM's choices differ per specialisation and the second and
-    # third processes differed from the first in their last bits: results depended on history.
+    # Two worker-like processes share one fresh numba cache: one that first calls the kernel with
+    # other array layouts (compiling, and caching, other specialisations of it and its callees), then
+    # a plain one that finds them there. Both must give the bits of this process, whose kernels came
+    # from the suite's own cache. Under fastmath (fused multiply-adds, reassociation) LLVM's choices
+    # differ per specialisation and such processes differed in their last bits: results depended on
+    # history.
     request = MissionRequest().with_overrides(monte_carlo={"runs": 2000, "seed": 1})
+    here = simulate_runs(request, 0, request.monte_carlo.runs).flight_time_min
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache")}
-    flights = []
-    for i, mode in enumerate(("plain", "primed", "plain")):
+    for i, mode in enumerate(("primed", "plain")):
         out = tmp_path / f"{i}.npy"
         subprocess.run(
             [sys.executable, "-c", _KERNEL_PROCESS, request.model_dump_json(), str(out), mode],
@@ -170,9 +171,7 @@ def test_results_do_not_depend_on_what_the_kernel_cache_holds(tmp_path):
             env=env,
             timeout=600,
         )
-        flights.append(np.load(out))
-    np.testing.assert_array_equal(flights[1], flights[0])
-    np.testing.assert_array_equal(flights[2], flights[0])
+        np.testing.assert_array_equal(np.load(out), here, err_msg=mode)
 
 
 def test_same_seed_same_result_other_seed_other_result():
