@@ -390,8 +390,11 @@ def _run_net_power_w(
     diffuse = diffuse_clear * kh
     irradiance = f_dni_k * beam + f_dhi_k * diffuse
     p_solar = _solar_power_w(irradiance, t_air_k, airspeed_k, area, eta_ref[r], beta_ref, t_ref, eta_camber)
-    irradiance_clear = f_dni_k * beam_clear + f_dhi_k * diffuse_clear
-    p_clear = _solar_power_w(irradiance_clear, t_air_k, airspeed_k, area, eta_ref[r], beta_ref, t_ref, eta_camber)
+    if kd == 1.0 and kh == 1.0:
+        p_clear = p_solar  # no cloud in the step: the same irradiance, the same number
+    else:
+        irradiance_clear = f_dni_k * beam_clear + f_dhi_k * diffuse_clear
+        p_clear = _solar_power_w(irradiance_clear, t_air_k, airspeed_k, area, eta_ref[r], beta_ref, t_ref, eta_camber)
     p_net = _net_power_w(p_solar, _mppt_loss_w(p_solar, mppt_a, mppt_b, mppt_c), p_prop_k, p_sub)
     return p_net, p_solar, p_clear, p_prop_k + p_sub
 
