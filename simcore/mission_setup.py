@@ -244,18 +244,29 @@ class MissionSetup:
             return np.full(shape, tau_b), np.full(shape, tau_d)
         return self.climate.optical_depths(day_of_year)
 
+    def clear_sky_day_constants(self, day_of_year) -> tuple:
+        """What the clear-sky model takes from the day alone: (Linke turbidity,) for Ineichen–Perez, else
+        (τ_b, τ_d) (docs/model.md §4.1)."""
+        if self.irradiance.clear_sky == "ineichen":
+            return (mid_month_interp(day_of_year, self.irradiance.linke_turbidity),)
+        return self.optical_depths(day_of_year)
+
     def clear_sky_irradiance(
-        self, altitude_rad, day_of_year, extraterrestrial_wm2=None
+        self, altitude_rad, day_of_year, extraterrestrial_wm2=None, day_constants=None
     ) -> tuple[np.ndarray, np.ndarray]:
         """Clear-sky DNI and DHI [W m-2] of the setup's model: ASHRAE or Ineichen–Perez (docs/model.md §4.1).
 
         ``extraterrestrial_wm2`` is the sun model's I (:meth:`extraterrestrial_wm2`); None, the study's.
+        ``day_constants`` is what :meth:`clear_sky_day_constants` gave for ``day_of_year`` (None: computed
+        here), for a caller that evaluates one day at many times.
         """
         irr = self.irradiance
+        if day_constants is None:
+            day_constants = self.clear_sky_day_constants(day_of_year)
         if irr.clear_sky == "ineichen":
-            linke = mid_month_interp(day_of_year, irr.linke_turbidity)
+            (linke,) = day_constants
             return clearsky.ineichen_perez(altitude_rad, day_of_year, linke, self.elevation_m, extraterrestrial_wm2)
-        tau_b, tau_d = self.optical_depths(day_of_year)
+        tau_b, tau_d = day_constants
         return clearsky.clear_sky_irradiance(altitude_rad, day_of_year, tau_b, tau_d, irr.edition, extraterrestrial_wm2)
 
 

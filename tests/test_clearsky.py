@@ -205,3 +205,21 @@ def test_factor_form_equals_term_by_term() -> None:
     cos_i = clearsky.incidence_cosine(altitude, azimuth, phi, theta, psi)
     assert np.any((cos_i < 0.0) & (altitude > 0.0)) and np.any(altitude <= 0.0)
     assert np.all(f_dni[altitude <= 0.0] == 0.0) and np.all(f_dhi[altitude <= 0.0] == 0.0)
+
+
+@pytest.mark.parametrize("model", ["ashrae", "ineichen"])
+def test_the_day_constants_given_once_give_the_clear_sky_computed_every_time(model):
+    # The reference engine takes a day's τ (or Linke turbidity) once and passes it with every step.
+    from simcore.montecarlo import setup_for
+    from simcore.schemas.mission_request import MissionRequest
+
+    setup = setup_for(MissionRequest().with_overrides(irradiance={"model": model}))
+    altitude = np.radians(np.array([5.0, 30.0, 61.0]))
+    for day in (1, 196, 366):
+        constants = setup.clear_sky_day_constants(day)
+        assert len(constants) == (1 if model == "ineichen" else 2)
+        given = setup.clear_sky_irradiance(altitude, day, None, constants)
+        computed = setup.clear_sky_irradiance(altitude, day)
+        for a, b in zip(given, computed, strict=True):
+            np.testing.assert_array_equal(a, b)
+            assert np.all(a >= 0.0) and np.any(a > 0.0)

@@ -15,7 +15,7 @@ import numpy as np
 from simcore import battery, clearsky, pv
 from simcore.engines.draws import RunDraws
 from simcore.gravity import latitude_after_north_rad
-from simcore.mission_setup import MissionSetup, mission_clock
+from simcore.mission_setup import MissionSetup
 from simcore.wind.field import WindCondition
 
 
@@ -46,8 +46,16 @@ def simulate_run(setup: MissionSetup, draws: RunDraws, index: int) -> tuple[floa
 
     it, i_star, integral, volt = battery.initial_state(pack, setup.initial_soc)
     soc = setup.initial_soc
-    # §4.3 the ground air temperature depends on the clock alone: evaluated at every step's time at once
-    ground_air_c = setup.ground_air_temperature_c(*setup.day_and_lst(np.arange(n_steps) * dt_s)).tolist()
+    # What depends on the clock alone is evaluated at every step's time at once (the same numbers, element
+    # by element): the day (§4.5), the ground air temperature (§4.3), the sun's extraterrestrial
+    # irradiance and the clear sky's constants of the day (§4.1), the cloud modifiers (§4.2).
+    step_t_s = np.arange(n_steps) * dt_s
+    step_day, step_lst_h = setup.day_and_lst(step_t_s)
+    ground_air_c = setup.ground_air_temperature_c(step_day, step_lst_h).tolist()
+    day_constants = {int(day): setup.clear_sky_day_constants(day) for day in np.unique(step_day)}
+    step_i0 = setup.extraterrestrial_wm2(step_t_s)
+    k_dni_steps = np.interp(step_t_s, grid_t_s, k_dni_grid)
+    k_dhi_steps = np.interp(step_t_s, grid_t_s, k_dhi_grid)
 
     for k in range(n_steps):
         t_s = k * dt_s
@@ -62,16 +70,18 @@ def simulate_run(setup: MissionSetup, draws: RunDraws, index: int) -> tuple[floa
         phi, theta, psi = float(seg.phi_rad[j]), float(seg.theta_rad[j]), float(seg.psi_rad[j])
 
         # §4.1 sun and clear sky at the aircraft's latitude (§4.4)
-        day, _ = mission_clock(setup.start_date, setup.start_lst_h, t_s)
+        day = step_day[k]
         lat_deg = math.degrees(float(latitude_after_north_rad(lat0_rad, float(seg.north_m[j]))))
         altitude, azimuth = setup.solar_position(t_s, lat_deg)
-        dni, dhi = setup.clear_sky_irradiance(altitude, day, setup.extraterrestrial_wm2(t_s))
+        dni, dhi = setup.clear_sky_irradiance(
+            altitude, day, None if step_i0 is None else step_i0[k], day_constants[int(day)]
+        )
         dni_hat, dhi_hat = clearsky.adjusted_irradiance(
             dni, dhi, altitude, irr.bias_dni_wm2, irr.bias_dhi_wm2, irr.sigma_dni_wm2, irr.sigma_dhi_wm2, xi_b, xi_d
         )
         # §4.2 cloud modifiers, linearly interpolated from the cloud grid
-        dni_hat = dni_hat * np.interp(t_s, grid_t_s, k_dni_grid)
-        dhi_hat = dhi_hat * np.interp(t_s, grid_t_s, k_dhi_grid)
+        dni_hat = dni_hat * k_dni_steps[k]
+        dhi_hat = dhi_hat * k_dhi_steps[k]
         irradiance = float(
             clearsky.wing_irradiance_wm2(
                 dni_hat, dhi_hat, altitude, azimuth, phi, theta, psi, irr.albedo0, irr.albedo_roughness
