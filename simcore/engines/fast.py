@@ -563,8 +563,8 @@ def _advance(
                             it_r, istar_r, integ_r, n_hold * dt_s, n_cv, capacity_ah, e0_v, k_v_per_ah, a_v,
                             b_per_ah, r_ohm, v_max_v, t_filter_s, kp_a_per_v, ki_a_per_vs,
                         )  # fmt: skip
-                        # The PI stayed in control to the end: charging by at most half the least
-                        # command, its integrator within its range, the pack not full.
+                        # The PI stayed in control to the end: charging by at most 1 / CV_STEP_MARGIN of
+                        # the least command, its integrator within its range, the pack not full.
                         cv = (
                             i_least < CV_STEP_MARGIN * cv_state[4] < 0.0
                             and cv_state[0] > 0.0
@@ -577,8 +577,9 @@ def _advance(
                             eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub,
                         )  # fmt: skip
                         n, sun_up = n_hold, True
-                        hold = not cv
-            if not hold and not cv and n_long > 1 and k % n_long == 0:
+            # A hold or CV step takes the whole block; any other step is chosen below.
+            block_step = hold or cv
+            if not block_step and n_long > 1 and k % n_long == 0:
                 kl = k // n_long
                 p_net, p_solar, p_clear, p_load_long = _run_net_power_w(
                     kl, r, t_mid_long, f_dni_long, f_dhi_long, dni_long, dhi_long, t_air_long,
@@ -593,7 +594,7 @@ def _advance(
                 ) and not _may_cross_kink(p_net - reach, p_net + reach, p_star):  # fmt: skip
                     n, p_step = n_long, p_net
                     p_load, sun_up = p_load_long, dhi_long[kl] > 0.0
-            if not hold and not cv and n == 1:
+            if not block_step and n == 1:
                 p_net, p_solar, p_clear, p_load = _run_net_power_w(
                     k, r, t_mid_s, f_dni, f_dhi, dni, dhi, t_air, airspeed, p_prop, k_dni, k_dhi, cloud_step_s,
                     off_b, off_d, eta_ref, beta_ref, t_ref, eta_camber, area, mppt_a, mppt_b, mppt_c, p_sub, blend,
@@ -603,7 +604,7 @@ def _advance(
             # A step of dt_s across a kink: its net power linear through it, from the last step's to
             # the next one's (docs/model.md §6, "Steps across a kink").
             slope = 0.0
-            if n == 1 and not hold and not cv and n_last > 0 and n_fine > 1:
+            if n == 1 and not block_step and n_last > 0 and n_fine > 1:
                 reach = abs(p_net - p_last)
                 p_star = _cv_kink_w(v_r, integ_r, v_max_v, eta_charge, kp_a_per_v, ki_a_per_vs)
                 if _may_cross_kink(p_net - reach, p_net + reach, p_star):
